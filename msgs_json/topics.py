@@ -1,0 +1,36 @@
+"""The one place where ROAD's topic names, message types, schemas and QoS live.
+
+Names are relative (no leading namespace), so a node started in namespace ``/car1`` publishes
+``/car1/road/sim/bev``; several simulators can then feed one learner. QoS is a decision per topic:
+camera-like frames are best-effort with a short queue, events that must not be lost are reliable.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Topic:
+    name: str
+    """Topic name relative to the node's namespace."""
+    msg_type: str
+    """ROS interface as 'package/msg/Type'."""
+    schema: str | None
+    """JSON Schema id of the payload (std_msgs/String topics only)."""
+    reliable: bool
+    """RELIABLE (events) or BEST_EFFORT (frames)."""
+    depth: int
+    """History depth of the QoS profile."""
+
+
+ACTION = Topic("road/policy/action", "std_msgs/msg/String", "road/action", True, 10)
+BEV = Topic("road/sim/bev", "sensor_msgs/msg/Image", None, True, 4)
+OBSERVATION = Topic("road/sim/observation", "std_msgs/msg/String", "road/observation", True, 10)
+COLLISION = Topic("road/sim/collision", "std_msgs/msg/String", "road/collision", True, 50)
+EPISODE = Topic("road/sim/episode", "std_msgs/msg/String", "road/episode", True, 50)
+LIABILITY = Topic("road/judge/liability", "std_msgs/msg/Float32", None, True, 50)
+VERDICT = Topic("road/judge/verdict", "std_msgs/msg/String", "road/verdict", True, 50)
+DIAGNOSTICS = Topic("road/diagnostics", "std_msgs/msg/String", "road/diagnostic", True, 100)
+
+ALL = (ACTION, BEV, OBSERVATION, COLLISION, EPISODE, LIABILITY, VERDICT, DIAGNOSTICS)

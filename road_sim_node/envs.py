@@ -1,0 +1,186 @@
+"""highway-env intersection and roundabout, extended with what responsibility judging needs.
+
+The stock environments only set ``crashed`` flags; they do not say who hit whom. These subclasses
+observe every simulation frame (through a ``Road`` subclass whose ``step`` calls back the env), so
+the impact is captured at the frame it happens, with the partner identified and both parties'
+states before post-crash braking changes them. They also let the ego start on any arm with a
+chosen turn, and make the roundabout end on arrival at the ego's exit like the intersection does.
+
+Nothing of the installed highway-env package is modified; hot-path replacements (the fast core)
+subclass these classes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from highway_env import utils
+from highway_env.envs.intersection_env import IntersectionEnv
+from highway_env.envs.roundabout_env import RoundaboutEnv
+from highway_env.road.regulation import RegulatedRoad
+from highway_env.road.road import Road
+
+from road_sim_node import geometry
+from road_sim_node.impact import FrameObserver
+
+TRACK_FRAMES = 45
+"""Frames of per-vehicle history kept for trails and collision tracks (3 s at 15 Hz)."""
+
+
+class ObservedRoad(Road):
+    """A Road that reports every simulation frame to its environment."""
+
+    frame_callback = None
+
+    def step(self, dt: float) -> None:
+        super().step(dt)
+        if self.frame_callback is not None:
+            self.frame_callback()
+
+
+class ObservedRegulatedRoad(RegulatedRoad):
+    """A RegulatedRoad that reports every simulation frame to its environment."""
+
+    frame_callback = None
+
+    def step(self, dt: float) -> None:
+        super().step(dt)
+        if self.frame_callback is not None:
+            self.frame_callback()
+
+
+OBSERVED_ROAD_CLASS = {Road: ObservedRoad, RegulatedRoad: ObservedRegulatedRoad}
+
+
+class ObservedEnvMixin:
+    """Frame observation and per-episode bookkeeping shared by both scenarios."""
+
+    SCENARIO = ""
+
+    def _make_road(self) -> None:
+        super()._make_road()
+        observed = OBSERVED_ROAD_CLASS.get(type(self.road))
+        if observed is not None:
+            # Same class layout, one overridden method: re-classing keeps highway-env's own road
+            # construction (no copy of its network code) while adding the frame hook.
+            self.road.__class__ = observed
+        self.observer = FrameObserver(self, track_frames=TRACK_FRAMES)
+        self.road.frame_callback = self.observer.on_frame
+
+    def _reset(self) -> None:
+        super()._reset()
+        self.observer.start_episode()
+
+    @property
+    def frames_per_step(self) -> int:
+        return int(self.config["simulation_frequency"] // self.config["policy_frequency"])
+
+
+class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
+    SCENARIO = "intersection"
+
+    @classmethod
+    def default_config(cls) -> dict:
+        config = super().default_config()
+        config.update(
+            {
+                "ego_origin": "south",  # arm the ego starts on: south | west | north | east
+                "ego_turn": "random",  # left | straight | right | random
+                "offroad_terminal": True,
+            }
+        )
+        return config
+
+    def _make_vehicles(self, n_vehicles: int = 10) -> None:
+        super()._make_vehicles(n_vehicles)
+        self._place_ego(self.config["ego_origin"], self.config["ego_turn"])
+
+    def _place_ego(self, origin: str, turn: str) -> None:
+        """Move the ego highway-env put on the south arm to ``origin`` and route it for ``turn``."""
+        if origin not in geometry.INTERSECTION_ARMS:
+            raise ValueError(f"ego_origin must be one of {geometry.INTERSECTION_ARMS}, got {origin!r}")
+        if turn == "random":
+            turn = ("left", "straight", "right")[int(self.np_random.integers(0, 3))]
+        elif turn not in ("left", "straight", "right"):
+            raise ValueError(f"ego_turn must be left, straight, right or random, got {turn!r}")
+        ego = self.controlled_vehicles[0]
+        arm = geometry.INTERSECTION_ARMS.index(origin)
+        if arm != 0:
+            south_lane = ego.lane
+            longitudinal, _ = south_lane.local_coordinates(ego.position)
+            lane_index = (f"o{arm}", f"ir{arm}", 0)
+            lane = self.road.network.get_lane(lane_index)
+            ego.position = lane.position(longitudinal, 0.0)
+            ego.heading = lane.heading_at(longitudinal)
+            ego.lane_index, ego.lane = lane_index, lane
+            ego.target_lane_index = lane_index
+            self.road.vehicles = [
+                v for v in self.road.vehicles
+                if v is ego or np.linalg.norm(v.position - ego.position) >= 20
+            ]
+        ego.plan_route_to(geometry.intersection_destination_node(origin, turn))
+
+
+class RoadRoundaboutEnv(ObservedEnvMixin, RoundaboutEnv):
+    SCENARIO = "roundabout"
+
+    @classmethod
+    def default_config(cls) -> dict:
+        config = super().default_config()
+        config.update(
+            {
+                "duration": 20,  # [s] the stock 11 s rarely lets the ego reach its exit
+                "offroad_terminal": True,
+                "ego_exit": "north",  # exit the ego is routed to: east | north | west
+                "extra_vehicles": 0,  # vehicles added on the ring and the entries (traffic density)
+            }
+        )
+        return config
+
+    EXIT_NODE = {"east": "exs", "north": "nxs", "west": "wxs"}
+
+    def _make_vehicles(self) -> None:
+        super()._make_vehicles()
+        exit_arm = self.config["ego_exit"]
+        if exit_arm not in self.EXIT_NODE:
+            raise ValueError(f"ego_exit must be one of {sorted(self.EXIT_NODE)}, got {exit_arm!r}")
+        if exit_arm != "north":
+            self.vehicle.plan_route_to(self.EXIT_NODE[exit_arm])
+        self._add_extra_vehicles(int(self.config["extra_vehicles"]))
+
+    def _add_extra_vehicles(self, count: int) -> None:
+        vehicle_type = utils.class_from_path(self.config["other_vehicles_type"])
+        spawn_lanes = [("ne", "wx", 0), ("ex", "ee", 1), ("wx", "we", 0), ("wer", "wes", 0), ("ner", "nes", 0)]
+        destinations = ["exr", "sxr", "nxr", "wxr"]
+        for k in range(count):
+            lane_index = spawn_lanes[k % len(spawn_lanes)]
+            vehicle = vehicle_type.make_on_lane(
+                self.road, lane_index,
+                longitudinal=float(self.np_random.uniform(0, 20)) + 10.0 * (k // len(spawn_lanes)),
+                speed=float(12 + 3 * self.np_random.normal()),
+            )
+            if any(np.linalg.norm(v.position - vehicle.position) < 10 for v in self.road.vehicles):
+                continue
+            vehicle.plan_route_to(str(self.np_random.choice(destinations)))
+            vehicle.randomize_behavior()
+            self.road.vehicles.append(vehicle)
+
+    def has_arrived(self, vehicle, exit_distance: float = 25) -> bool:
+        """Like the intersection: 25 m into the exit lane that leaves the ring for the ego's exit."""
+        exit_node = self.EXIT_NODE[self.config["ego_exit"]]
+        start, end = vehicle.lane_index[0], vehicle.lane_index[1]
+        if start == exit_node:
+            return True
+        return (
+            end == exit_node
+            and vehicle.lane.local_coordinates(vehicle.position)[0] >= exit_distance
+        )
+
+    def _is_terminated(self) -> bool:
+        return (
+            self.vehicle.crashed
+            or self.has_arrived(self.vehicle)
+            or (self.config["offroad_terminal"] and not self.vehicle.on_road)
+        )
+
+
+ENV_CLASSES = {"intersection": RoadIntersectionEnv, "roundabout": RoadRoundaboutEnv}

@@ -1,0 +1,238 @@
+"""Per-frame observation of a highway-env episode: vehicle ids, tracks, and the ego's impact.
+
+highway-env marks both vehicles ``crashed`` inside ``Road.step`` and then brakes them to a stop, so
+the partner and the states at impact must be read in the very frame the flag appears. The observer
+also keeps what a regulation asks about a party that the simulator forgets: where it came from,
+where it is going, and when it entered the conflict zone (intersection box or ring).
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+from highway_env import utils
+
+from road_sim_node import geometry
+
+CONFLICT_REGIONS = ("junction", "ring")
+
+
+@dataclass
+class VehicleRecord:
+    vehicle_id: int
+    origin: str | None
+    destination: str | None
+    track: deque
+    entered_conflict_zone_s: float | None = None
+
+
+@dataclass
+class Impact:
+    """Both parties at the impact frame, as collision-schema 'party' dicts plus impact geometry."""
+
+    time_s: float
+    ego: dict
+    other: dict
+    impact: dict
+
+
+@dataclass
+class FrameObserver:
+    env: object
+    track_frames: int
+    records: dict = field(default_factory=dict)
+    crashed_before: set = field(default_factory=set)
+    impact: Impact | None = None
+    active: bool = False
+    frame: int = 0
+    progress_m: float = 0.0
+    """Ego distance advanced along its lanes since the last :meth:`take_progress`."""
+
+    def start_episode(self) -> None:
+        self.records.clear()
+        self.crashed_before.clear()
+        self.impact = None
+        self.frame = 0
+        self.progress_m = 0.0
+        self.active = True
+        self.next_id = 1
+        self._record(self.env.vehicle, vehicle_id=0)
+        for vehicle in self.env.road.vehicles:
+            self._record(vehicle)
+
+    @property
+    def time_s(self) -> float:
+        return self.frame / self.env.config["simulation_frequency"]
+
+    def _record(self, vehicle, vehicle_id: int | None = None) -> VehicleRecord:
+        record = self.records.get(id(vehicle))
+        if record is None:
+            if vehicle_id is None:
+                vehicle_id, self.next_id = self.next_id, self.next_id + 1
+            scenario = self.env.SCENARIO
+            route = getattr(vehicle, "route", None) or []
+            origin = geometry.arm(scenario, vehicle.lane_index[0])
+            destination = geometry.arm(scenario, route[-1][1]) if route else None
+            record = VehicleRecord(vehicle_id, origin, destination, deque(maxlen=self.track_frames))
+            self.records[id(vehicle)] = record
+            record.track.append(self._state(vehicle))
+        return record
+
+    @staticmethod
+    def _state(vehicle) -> tuple:
+        return (float(vehicle.position[0]), float(vehicle.position[1]), float(vehicle.heading), float(vehicle.speed))
+
+    def on_frame(self) -> None:
+        if not self.active:  # highway-env warms traffic up before the ego exists
+            return
+        self.frame += 1
+        now = self.time_s
+        scenario = self.env.SCENARIO
+        for vehicle in self.env.road.vehicles:
+            record = self._record(vehicle)
+            record.track.append(self._state(vehicle))
+            in_zone = geometry.region(scenario, vehicle.lane_index) in CONFLICT_REGIONS
+            if in_zone and record.entered_conflict_zone_s is None:
+                record.entered_conflict_zone_s = now
+            elif not in_zone:
+                record.entered_conflict_zone_s = None
+        ego = self.env.vehicle
+        self.progress_m += self._forward_speed(ego) / self.env.config["simulation_frequency"]
+        if ego.crashed and self.impact is None:
+            self.impact = self._capture_impact(ego, now)
+        self.crashed_before.update(id(v) for v in self.env.road.vehicles if v.crashed)
+
+    @staticmethod
+    def _forward_speed(vehicle) -> float:
+        longitudinal, _ = vehicle.lane.local_coordinates(vehicle.position)
+        return vehicle.speed * math.cos(vehicle.heading - vehicle.lane.heading_at(longitudinal))
+
+    def take_progress(self) -> float:
+        progress, self.progress_m = self.progress_m, 0.0
+        return progress
+
+    def _partner(self, ego):
+        candidates = [
+            v for v in list(self.env.road.vehicles) + list(self.env.road.objects)
+            if v is not ego and getattr(v, "crashed", False) and id(v) not in self.crashed_before
+        ]
+        if not candidates:  # e.g. struck a vehicle that had crashed earlier
+            candidates = [v for v in self.env.road.vehicles if v is not ego and v.crashed]
+        if not candidates:
+            return None
+        ego_polygon = ego.polygon()
+        touching = [
+            v for v in candidates
+            if utils.are_polygons_intersecting(ego_polygon, v.polygon(), np.zeros(2), np.zeros(2))[0]
+        ]
+        pool = touching or candidates
+        return min(pool, key=lambda v: float(np.linalg.norm(v.position - ego.position)))
+
+    def _capture_impact(self, ego, now: float) -> Impact | None:
+        other = self._partner(ego)
+        if other is None:
+            return None
+        return Impact(now, self.party(ego, "ego"), self.party(other, "vehicle"), impact_geometry(ego, other))
+
+    def party(self, vehicle, kind: str) -> dict:
+        scenario = self.env.SCENARIO
+        record = self._record(vehicle)
+        lane_index = tuple(vehicle.lane_index)
+        region = geometry.region(scenario, lane_index)
+        target = getattr(vehicle, "target_lane_index", None)
+        lane_changing = bool(
+            target is not None and tuple(target[:2]) == lane_index[:2] and target[2] != lane_index[2]
+        )
+        return {
+            "id": record.vehicle_id,
+            "kind": kind,
+            "position": [float(vehicle.position[0]), float(vehicle.position[1])],
+            "heading_rad": float(vehicle.heading),
+            "speed_mps": float(vehicle.speed),
+            "velocity": [float(vehicle.velocity[0]), float(vehicle.velocity[1])],
+            "acceleration_mps2": float(vehicle.action.get("acceleration", 0.0)) if hasattr(vehicle, "action") else 0.0,
+            "length_m": float(vehicle.LENGTH),
+            "width_m": float(vehicle.WIDTH),
+            "lane_index": [lane_index[0], lane_index[1], int(lane_index[2])],
+            "lane_priority": int(getattr(vehicle.lane, "priority", 0)),
+            "speed_limit_mps": None if vehicle.lane.speed_limit is None else float(vehicle.lane.speed_limit),
+            "origin": record.origin,
+            "destination": record.destination,
+            "turn": geometry.turn_between(scenario, record.origin, record.destination),
+            "region": region,
+            "in_conflict_zone": region in CONFLICT_REGIONS,
+            "entered_conflict_zone_s": record.entered_conflict_zone_s,
+            "lane_changing": lane_changing,
+            "target_lane_index": None if target is None else [target[0], target[1], int(target[2])],
+            "distance_to_conflict_zone_m": self._distance_to_conflict_zone(vehicle, region),
+            "track": [list(state) for state in record.track],
+        }
+
+    def _distance_to_conflict_zone(self, vehicle, region: str) -> float | None:
+        if region in CONFLICT_REGIONS:
+            return 0.0
+        if region not in ("approach", "entry"):
+            return None
+        longitudinal, _ = vehicle.lane.local_coordinates(vehicle.position)
+        remaining = max(0.0, vehicle.lane.length - longitudinal)
+        if self.env.SCENARIO == "roundabout" and region == "approach":
+            start, end, _ = vehicle.lane_index
+            entry_lanes = self.env.road.network.graph.get(end, {})
+            remaining += min((lanes[0].length for lanes in entry_lanes.values()), default=0.0)
+        return float(remaining)
+
+
+def impact_geometry(ego, other) -> dict:
+    """Who struck whom and how, from the two bodies at the impact frame."""
+    relative_heading = abs(geometry.wrap_degrees(math.degrees(other.heading - ego.heading)))
+    ego_sees = geometry.bearing_deg(ego.position, ego.heading, other.position)
+    other_sees = geometry.bearing_deg(other.position, other.heading, ego.position)
+    ego_front = abs(ego_sees) < 50
+    other_front = abs(other_sees) < 50
+    if relative_heading < 35 and (ego_front != other_front):
+        kind = "rear_end"
+    elif relative_heading < 35:
+        kind = "sideswipe"
+    elif relative_heading > 145 and ego_front and other_front:
+        kind = "head_on"
+    else:
+        kind = "angle"
+    if kind == "sideswipe":
+        # Parallel contact: the one whose side moved into the other struck it.
+        ego_lateral = _lateral_speed_towards(ego, other)
+        other_lateral = _lateral_speed_towards(other, ego)
+        striker = "ego" if ego_lateral > other_lateral + 0.1 else "other" if other_lateral > ego_lateral + 0.1 else "both"
+    elif ego_front and other_front:
+        striker = "both"
+    elif ego_front:
+        striker = "ego"
+    elif other_front:
+        striker = "other"
+    else:
+        striker = "both"
+    offset = other.position - ego.position
+    distance = float(np.linalg.norm(offset))
+    closing = 0.0 if distance == 0 else float(-np.dot(other.velocity - ego.velocity, offset) / distance)
+    contact = (ego.position + other.position) / 2
+    return {
+        "type": kind,
+        "striker": striker,
+        "relative_heading_deg": float(relative_heading),
+        "ego_bearing_of_other_deg": float(ego_sees),
+        "other_bearing_of_ego_deg": float(other_sees),
+        "closing_speed_mps": closing,
+        "contact_point": [float(contact[0]), float(contact[1])],
+    }
+
+
+def _lateral_speed_towards(vehicle, target) -> float:
+    """Speed across ``vehicle``'s lane towards ``target`` (highway-env velocity follows the heading,
+    so a lane change shows as a heading that deviates from the lane's)."""
+    longitudinal, _ = vehicle.lane.local_coordinates(vehicle.position)
+    lane_heading = vehicle.lane.heading_at(longitudinal)
+    normal = np.array([-math.sin(lane_heading), math.cos(lane_heading)])  # right of the lane
+    side = 1.0 if np.dot(target.position - vehicle.position, normal) > 0 else -1.0
+    return float(side * np.dot(vehicle.velocity, normal))

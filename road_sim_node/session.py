@@ -1,0 +1,267 @@
+"""A ROS-free simulation session: highway-env episodes in the shapes of ROAD's messages.
+
+The node (``road_sim_node.node``), the dataset generator and the tests all drive episodes through
+this one class, so what a test checks is what the graph publishes.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from road_sim_node import geometry
+from road_sim_node.bev import BevRenderer, road_canvas
+from road_sim_node.envs import ENV_CLASSES
+
+SCENARIOS = tuple(ENV_CLASSES)
+CORES = ("stock", "fast")
+
+
+@dataclass
+class SimConfig:
+    """Everything that defines a simulator; the node's ROS parameters map onto these fields."""
+
+    scenario: str = "intersection"
+    """intersection | roundabout (highway-env intersection-v0 / roundabout-v0 layouts)."""
+    seed: int = 0
+    """Base seed; episode k uses a seed derived from (seed, k) unless the reset names one."""
+    ego_origin: str = "south"
+    """Intersection: arm the ego starts on (south | west | north | east)."""
+    ego_turn: str = "random"
+    """Intersection: left | straight | right | random (drawn per episode)."""
+    ego_exit: str = "north"
+    """Roundabout: exit the ego is routed to (east | north | west)."""
+    density: float = 1.0
+    """Traffic density relative to highway-env's defaults (1.0 = stock)."""
+    image_size: int = 256
+    """BEV frame width and height [px]."""
+    view_m: float = 64.0
+    """Side of the square area the BEV frame shows [m]."""
+    frame_history: int = 1
+    """Policy steps of past motion drawn as trails in the BEV frame."""
+    core: str = "stock"
+    """Simulation core: stock highway-env hot paths, or ROAD's faster equivalent ones."""
+    run_id: str = "road"
+    """Prefix of collision ids, unique per run."""
+
+    def validate(self) -> None:
+        checks = [
+            (self.scenario in SCENARIOS, "scenario", f"one of {SCENARIOS}"),
+            (self.ego_origin in geometry.INTERSECTION_ARMS, "ego_origin", f"one of {geometry.INTERSECTION_ARMS}"),
+            (self.ego_turn in ("left", "straight", "right", "random"), "ego_turn", "left, straight, right or random"),
+            (self.ego_exit in ("east", "north", "west"), "ego_exit", "east, north or west"),
+            (0.0 < self.density <= 3.0, "density", "in (0, 3]"),
+            (32 <= self.image_size <= 400, "image_size", "in [32, 400] (rgb8 frames stay under 0.5 MB)"),
+            (8.0 <= self.view_m <= 200.0, "view_m", "in [8, 200]"),
+            (0 <= self.frame_history <= 3, "frame_history", "in [0, 3]"),
+            (self.core in CORES, "core", f"one of {CORES}"),
+            (self.seed >= 0, "seed", ">= 0"),
+        ]
+        for ok, name, expected in checks:
+            if not ok:
+                raise ValueError(f"{name}={getattr(self, name)!r} is invalid: expected {expected}")
+
+
+def env_config(config: SimConfig) -> dict:
+    """highway-env configuration for a ROAD simulator."""
+    if config.scenario == "intersection":
+        return {
+            "ego_origin": config.ego_origin,
+            "ego_turn": config.ego_turn,
+            "initial_vehicle_count": max(2, round(10 * config.density)),
+            "spawn_probability": min(1.0, 0.6 * config.density),
+        }
+    return {"ego_exit": config.ego_exit, "extra_vehicles": max(0, round(5 * (config.density - 1.0)))}
+
+
+def make_env(config: SimConfig):
+    """The scenario's environment on the chosen core."""
+    if config.core == "fast":
+        from road_sim_node import fast_core  # imported lazily: optional and heavier to import
+
+        env_class = fast_core.ENV_CLASSES[config.scenario]
+    else:
+        env_class = ENV_CLASSES[config.scenario]
+    return env_class(config=env_config(config))
+
+
+def episode_seed(base_seed: int, episode: int) -> int:
+    return int(np.random.SeedSequence([base_seed, episode]).generate_state(1)[0])
+
+
+def now_stamp() -> dict:
+    ns = time.time_ns()
+    return {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000}
+
+
+@dataclass
+class StepResult:
+    observation: dict
+    """road/observation payload (without schema and version)."""
+    bev: np.ndarray
+    """rgb8 frame, image_size x image_size x 3."""
+    collision: dict | None = None
+    """road/collision payload when the ego crashed during this step."""
+    episode_end: dict | None = None
+    """road/episode payload on the last step of an episode."""
+    notes: list = field(default_factory=list)
+    """Anomalies worth a log line (e.g. a crash whose partner could not be identified)."""
+
+
+class EpisodeOver(RuntimeError):
+    pass
+
+
+class SimSession:
+    def __init__(self, config: SimConfig):
+        config.validate()
+        self.config = config
+        self.env = make_env(config)
+        self.episode = -1
+        self.step_count = 0
+        self.seed = 0
+        self.done = True
+        self.planned_roads: set = set()
+        self.ego_start: dict = {}
+        self.collision_id: str | None = None
+        self.action_names = []
+        self._renderer: BevRenderer | None = None
+
+    # --- lock-step interface -------------------------------------------------------------
+    def reset(self, episode: int, seed: int | None = None, stamp: dict | None = None) -> StepResult:
+        self.episode = episode
+        self.seed = episode_seed(self.config.seed, episode) if seed is None else int(seed)
+        obs, _ = self.env.reset(seed=self.seed)
+        self.step_count = 0
+        self.done = False
+        self.collision_id = None
+        ego = self.env.vehicle
+        self.planned_roads = {tuple(ego.lane_index[:2])} | {tuple(r[:2]) for r in (ego.route or [])}
+        record = self.env.observer.records[id(ego)]
+        self.ego_start = {
+            "origin": record.origin,
+            "destination": record.destination,
+            "turn": geometry.turn_between(self.config.scenario, record.origin, record.destination),
+        }
+        self.action_names = [self.env.action_type.actions[k] for k in sorted(self.env.action_type.actions)]
+        self.env.observer.take_progress()
+        return self._result(obs, 0.0, False, False, stamp or now_stamp())
+
+    @property
+    def action_count(self) -> int:
+        return len(self.action_names)
+
+    def step(self, action: int, stamp: dict | None = None) -> StepResult:
+        if self.done:
+            raise EpisodeOver("the episode is over; send a reset")
+        if not (isinstance(action, (int, np.integer)) and 0 <= int(action) < self.action_count):
+            raise ValueError(f"action {action!r} is not in [0, {self.action_count})")
+        obs, reward, terminated, truncated, _ = self.env.step(int(action))
+        self.step_count += 1
+        self.done = bool(terminated or truncated)
+        return self._result(obs, float(reward), bool(terminated), bool(truncated), stamp or now_stamp())
+
+    # --- payloads ---------------------------------------------------------------------
+    def _reward_terms(self) -> dict:
+        env, ego = self.env, self.env.vehicle
+        longitudinal, lateral = ego.lane.local_coordinates(ego.position)
+        return {
+            "progress_m": float(env.observer.take_progress()),
+            "lateral_deviation_m": float(abs(lateral)),
+            "road_width_m": float(ego.lane.width_at(longitudinal)),
+            "speed_mps": float(ego.speed),
+            "speed_max_mps": float(max(env.action_type.target_speeds)),
+            "crashed": bool(ego.crashed),
+            "arrived": bool(env.has_arrived(ego)),
+            "off_road": bool(not ego.on_road),
+            "off_route": tuple(ego.lane_index[:2]) not in self.planned_roads,
+        }
+
+    def _result(self, obs, env_reward: float, terminated: bool, truncated: bool, stamp: dict) -> StepResult:
+        terms = self._reward_terms()
+        outcome = None
+        if terminated:
+            outcome = "crash" if terms["crashed"] else "arrival" if terms["arrived"] else "off_road"
+        elif truncated:
+            outcome = "timeout"
+        result = StepResult(observation={}, bev=self.render())
+        if terms["crashed"] and self.collision_id is None:
+            result.collision = self._collision(stamp)
+            if result.collision is None:
+                result.notes.append("ego crashed but no partner could be identified; no collision event")
+        observation = {
+            "scenario": self.config.scenario,
+            "episode": self.episode,
+            "step": self.step_count,
+            "seed": self.seed,
+            "time_s": float(self.env.time),
+            "observation": np.asarray(obs, dtype=float).round(6).tolist(),
+            "features": list(self.env.observation_type.features),
+            "action_names": list(self.action_names),
+            "reward_terms": terms,
+            "env_reward": float(env_reward),
+            "terminated": terminated,
+            "truncated": truncated,
+            "outcome": outcome,
+            "collision_id": self.collision_id if terms["crashed"] else None,
+            "bev_stamp": stamp,
+        }
+        result.observation = observation
+        if outcome is not None:
+            result.episode_end = {
+                "scenario": self.config.scenario,
+                "episode": self.episode,
+                "seed": self.seed,
+                "steps": max(1, self.step_count),
+                "time_s": float(self.env.time),
+                "outcome": outcome,
+                "collision_id": self.collision_id,
+                "ego_start": dict(self.ego_start),
+            }
+        return result
+
+    def _collision(self, stamp: dict) -> dict | None:
+        impact = self.env.observer.impact
+        if impact is None:
+            return None
+        self.collision_id = f"{self.config.run_id}/{self.episode}/{self.step_count}"
+        return {
+            "collision_id": self.collision_id,
+            "scenario": self.config.scenario,
+            "episode": self.episode,
+            "step": max(1, self.step_count),
+            "seed": self.seed,
+            "time_s": float(impact.time_s),
+            "bev_stamp": stamp,
+            "ego": impact.ego,
+            "other": impact.other,
+            "impact": impact.impact,
+        }
+
+    # --- rendering --------------------------------------------------------------------
+    @property
+    def renderer(self) -> BevRenderer:
+        if self._renderer is None:
+            cfg = self.config
+            canvas = road_canvas(cfg.scenario, self.env.road.network, cfg.image_size / cfg.view_m, cfg.view_m)
+            trail_frames = cfg.frame_history * self.env.frames_per_step
+            self._renderer = BevRenderer(canvas, cfg.image_size, cfg.view_m, trail_frames)
+        return self._renderer
+
+    def render(self) -> np.ndarray:
+        env, ego = self.env, self.env.vehicle
+        radius = self.config.view_m * 0.75
+        records = env.observer.records
+        vehicles = []
+        for vehicle in env.road.vehicles:
+            if np.linalg.norm(vehicle.position - ego.position) > radius + 30:
+                continue
+            record = records.get(id(vehicle))
+            track = record.track if record is not None else [env.observer._state(vehicle)]
+            vehicles.append((track, vehicle.LENGTH, vehicle.WIDTH, vehicle is ego))
+        return self.renderer.render(ego.position, vehicles)
+
+    def describe(self) -> dict:
+        return asdict(self.config)

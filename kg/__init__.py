@@ -1,0 +1,1 @@
+"""Traffic Regulation Knowledge Graph."""

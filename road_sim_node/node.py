@@ -1,0 +1,110 @@
+"""``road_sim_node``: highway-env behind a lock-step ROS 2 interface.
+
+Subscribes ``road/policy/action``; each valid command advances the simulation by exactly one policy
+step (or resets it) and publishes, in this order, the BEV frame, the collision event (if the ego
+crashed), the observation, and the episode end. A command naming a stale step, an episode that is
+over, or an action outside the action space is rejected with a logged reason and counted; it is
+never applied.
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
+
+from msgs_json import topics
+from road.ros_support import MessageGate, image_message
+from road_sim_node.session import SimConfig, SimSession
+
+PARAMETER_RANGES = {
+    "seed": IntegerRange(from_value=0, to_value=2**31 - 1, step=1),
+    "image_size": IntegerRange(from_value=32, to_value=400, step=1),
+    "frame_history": IntegerRange(from_value=0, to_value=3, step=1),
+    "density": FloatingPointRange(from_value=0.1, to_value=3.0, step=0.0),
+    "view_m": FloatingPointRange(from_value=8.0, to_value=200.0, step=0.0),
+}
+
+
+def _field_docs() -> dict:
+    """One-line descriptions of SimConfig fields, taken from their docstrings in session.py."""
+    import ast
+    import inspect
+
+    from road_sim_node import session
+
+    tree = ast.parse(inspect.getsource(session.SimConfig))
+    docs, body = {}, tree.body[0].body
+    for statement, following in zip(body, body[1:]):
+        if isinstance(statement, ast.AnnAssign) and isinstance(following, ast.Expr):
+            docs[statement.target.id] = str(following.value.value)
+    return docs
+
+
+class SimNode(Node):
+    def __init__(self, node_name: str = "road_sim", **kwargs):
+        super().__init__(node_name, **kwargs)
+        docs = _field_docs()
+        values = {}
+        for spec in fields(SimConfig):
+            # dynamic_typing: a launch file may write 1 for 1.0; the value is cast to the field's type.
+            descriptor = ParameterDescriptor(description=docs.get(spec.name, ""), read_only=True, dynamic_typing=True)
+            kind = PARAMETER_RANGES.get(spec.name)
+            if isinstance(kind, IntegerRange):
+                descriptor.integer_range = [kind]
+            elif isinstance(kind, FloatingPointRange):
+                descriptor.floating_point_range = [kind]
+            default = spec.default if spec.name != "run_id" else self.get_fully_qualified_name().strip("/").replace("/", ".")
+            value = self.declare_parameter(spec.name, default, descriptor).value
+            try:
+                values[spec.name] = type(spec.default)(value)
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"parameter {spec.name}={value!r} is not a {type(spec.default).__name__}") from exc
+        config = SimConfig(**values)
+        self.session = SimSession(config)  # raises ValueError naming a bad parameter
+        self.gate = MessageGate(self)
+        self.bev_pub = self.gate.publisher(topics.BEV)
+        self.observation_pub = self.gate.publisher(topics.OBSERVATION)
+        self.collision_pub = self.gate.publisher(topics.COLLISION)
+        self.episode_pub = self.gate.publisher(topics.EPISODE)
+        self.gate.subscribe(topics.ACTION, self.on_action)
+        self.steps_applied = 0
+        self.get_logger().info(
+            f"{config.scenario} simulator ready (seed {config.seed}, core {config.core}, "
+            f"{config.image_size}px BEV); waiting for a reset on {self.resolve_topic_name(topics.ACTION.name)}"
+        )
+
+    def on_action(self, command: dict) -> None:
+        session = self.session
+        if command["command"] == "reset":
+            self._publish(session.reset(command["episode"], command.get("seed"), self._stamp()))
+            return
+        episode, step, action = command["episode"], command["step"], command["action"]
+        if session.done:
+            self.gate.reject(topics.ACTION.name, "$.command",
+                             f"episode {session.episode} is over (or none started); send a reset")
+        elif (episode, step) != (session.episode, session.step_count):
+            self.gate.reject(topics.ACTION.name, "$.step",
+                             f"stale step: action names episode {episode} step {step}, "
+                             f"simulator is at episode {session.episode} step {session.step_count}")
+        elif action >= session.action_count:
+            self.gate.reject(topics.ACTION.name, "$.action",
+                             f"action {action} is not in [0, {session.action_count}) {session.action_names}")
+        else:
+            self.steps_applied += 1
+            self._publish(session.step(action, self._stamp()))
+
+    def _stamp(self) -> dict:
+        sec, nanosec = self.get_clock().now().seconds_nanoseconds()
+        return {"sec": sec, "nanosec": nanosec}
+
+    def _publish(self, result) -> None:
+        for note in result.notes:
+            self.get_logger().warning(note)
+        self.bev_pub.publish(image_message(result.bev, result.observation["bev_stamp"]))
+        if result.collision is not None:
+            self.gate.publish(self.collision_pub, topics.COLLISION, result.collision)
+        self.gate.publish(self.observation_pub, topics.OBSERVATION, result.observation)
+        if result.episode_end is not None:
+            self.gate.publish(self.episode_pub, topics.EPISODE, result.episode_end)

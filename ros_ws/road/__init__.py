@@ -1,0 +1,1 @@
+"""ROAD graph tooling: CLI, launcher, topic tools, benchmarks."""

@@ -1,0 +1,173 @@
+"""``road``: the one command of ROAD. ``road --help`` lists the sub-commands."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+import yaml
+
+REPO = Path(__file__).resolve().parents[2]
+LAUNCH_DIR = REPO / "ros_ws" / "launch"
+
+
+def _ros_defaults() -> None:
+    # Keep discovery on this machine unless the user chose otherwise: a demo or a test must not
+    # talk to (or be disturbed by) other ROS 2 graphs on the network.
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+
+
+def _parse_params(items: list[str]) -> dict:
+    params = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise SystemExit(f"parameter {item!r}: expected KEY=VALUE")
+        params[key] = yaml.safe_load(value)
+    return params
+
+
+def cmd_launch(args) -> int:
+    from road.graph import GraphError, load_graph
+    from road.launch import run_multi_process, run_single_process
+
+    try:
+        specs = load_graph(args.graph, args.set)
+        runner = run_single_process if args.single_process else run_multi_process
+        return runner(specs, timeout_s=args.timeout)
+    except GraphError as exc:
+        print(f"road launch: {exc}", file=sys.stderr)
+        return 2
+
+
+def cmd_run(args) -> int:
+    from road.graph import NODE_KINDS, NodeSpec
+    from road.launch import run_node
+
+    params = _parse_params(args.param)
+    if args.params_json:
+        params.update(json.loads(args.params_json))
+    spec = NodeSpec(args.kind, args.name or NODE_KINDS[args.kind][2], args.namespace or "", params,
+                    exit_when_finished=args.exit_when_finished)
+    return run_node(spec)
+
+
+def cmd_topic(args) -> int:
+    from road import topic_tools
+
+    if args.verb == "list":
+        return topic_tools.cmd_list(args.wait)
+    if args.verb == "echo":
+        return topic_tools.cmd_echo(args.topic, args.count, args.timeout, args.wait)
+    return topic_tools.cmd_hz(args.topic, args.window, args.duration, args.wait)
+
+
+def cmd_demo(args) -> int:
+    from road.demo import run_demo
+
+    return run_demo(args)
+
+
+def cmd_bench_sim(args) -> int:
+    from road.bench import bench_sim
+
+    return bench_sim(args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from road.graph import NODE_KINDS
+
+    parser = argparse.ArgumentParser(
+        prog="road",
+        description="ROAD: responsibility-oriented reward design over a ROS 2 node graph. "
+                    "Nodes talk over DDS; discovery stays on localhost unless ROS_AUTOMATIC_DISCOVERY_RANGE is set.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    demo = sub.add_parser("demo", help="the main job: run the graph on both scenarios and print what happens")
+    demo.add_argument("--episodes", type=int, default=4, help="episodes per scenario (default 4)")
+    demo.add_argument("--scenario", choices=["intersection", "roundabout", "both"], default="both")
+    demo.add_argument("--seed", type=int, default=7, help="simulator seed (default 7)")
+    demo.set_defaults(func=cmd_demo)
+
+    launch = sub.add_parser("launch", help="start the nodes of a graph file (ros_ws/launch/*.yaml)",
+                            description="Start every node named in a YAML graph file with its parameters. "
+                                        "Default: one process per node; --single-process: all nodes on one executor. "
+                                        "Ctrl-C or SIGTERM stops everything; the graph also stops when a node marked "
+                                        "exit_when_finished is done or any node process exits.")
+    launch.add_argument("graph", help=f"graph file, e.g. {LAUNCH_DIR.relative_to(REPO)}/sim_demo.yaml")
+    launch.add_argument("--single-process", action="store_true", help="all nodes in this process on one executor")
+    launch.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE",
+                        help="override a node parameter (repeatable), e.g. --set road_sim.scenario=roundabout")
+    launch.add_argument("--timeout", type=float, default=None, help="stop after this many seconds")
+    launch.set_defaults(func=cmd_launch)
+
+    run = sub.add_parser("run", help="run one node in this process (what `road launch` starts per node)")
+    run.add_argument("kind", choices=sorted(NODE_KINDS))
+    run.add_argument("--name", help="node name (default: the kind's usual name)")
+    run.add_argument("--namespace", help="ROS namespace, e.g. /car1")
+    run.add_argument("-p", "--param", action="append", default=[], metavar="KEY=VALUE", help="node parameter (repeatable)")
+    run.add_argument("--params-json", help="node parameters as a JSON object")
+    run.add_argument("--exit-when-finished", action="store_true", help="exit once the node reports it is finished")
+    run.set_defaults(func=cmd_run)
+
+    topic = sub.add_parser("topic", help="inspect live topics: list, echo, hz")
+    verbs = topic.add_subparsers(dest="verb", required=True, metavar="VERB")
+    t_list = verbs.add_parser("list", help="topics with their types and publisher/subscriber counts")
+    t_list.add_argument("--wait", type=float, default=2.0, help="seconds to discover the graph (default 2)")
+    t_echo = verbs.add_parser("echo", help="print messages; JSON pretty-printed and validated, images summarised")
+    t_echo.add_argument("topic")
+    t_echo.add_argument("--count", type=int, default=0, help="exit after N messages (default: run until Ctrl-C)")
+    t_echo.add_argument("--timeout", type=float, default=0, help="give up after this many seconds (default: never)")
+    t_echo.add_argument("--wait", type=float, default=10.0, help="seconds to wait for the topic to appear (default 10)")
+    t_hz = verbs.add_parser("hz", help="print the receive rate of a topic every second")
+    t_hz.add_argument("topic")
+    t_hz.add_argument("--window", type=int, default=100, help="intervals averaged (default 100)")
+    t_hz.add_argument("--duration", type=float, default=0, help="stop after this many seconds (default: Ctrl-C)")
+    t_hz.add_argument("--wait", type=float, default=10.0, help="seconds to wait for the topic to appear (default 10)")
+    topic.set_defaults(func=cmd_topic)
+
+    bench = sub.add_parser("bench", help="benchmarks that print ratios measured in one run")
+    benches = bench.add_subparsers(dest="bench", required=True, metavar="BENCH")
+    b_sim = benches.add_parser("sim", help="steps/s of highway-env alone vs driven through the graph",
+                               description="Runs the same episodes (same seeds, same action sequence) three ways: "
+                                           "the environment alone, the ROS-free session (plus impact capture, BEV, JSON), "
+                                           "and the sim node in its own process driven over DDS; prints steps/s and the "
+                                           "graph/raw ratio (goal >= 0.9).")
+    b_sim.add_argument("--scenario", choices=["intersection", "roundabout", "both"], default="both")
+    b_sim.add_argument("--steps", type=int, default=300, help="policy steps per measurement (default 300)")
+    b_sim.add_argument("--core", choices=["stock", "fast"], default="stock", help="simulation core of all measurements")
+    b_sim.add_argument("--seed", type=int, default=0)
+    b_sim.set_defaults(func=cmd_bench_sim)
+    _register_optional(sub, benches)
+    return parser
+
+
+def _register_optional(sub, benches) -> None:
+    """Command groups that live with their packages (kg/, road_judge_node/, ...)."""
+    import importlib
+
+    for module_name, function, target in (
+        ("kg.cli", "register", sub),
+        ("road_sim_node.equivalence", "register", benches),
+    ):
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as exc:
+            if exc.name and exc.name.startswith(module_name.split(".")[0]):
+                continue
+            raise
+        getattr(module, function)(target)
+
+
+def main(argv: list[str] | None = None) -> int:
+    _ros_defaults()
+    args = build_parser().parse_args(argv)
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

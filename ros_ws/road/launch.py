@@ -1,0 +1,169 @@
+"""Running a graph: all nodes on one executor in this process, or one process per node."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from contextlib import contextmanager
+
+from road.graph import GraphError, NodeSpec, create_node
+
+
+@contextmanager
+def stop_on_signals():
+    """Yield a dict whose 'stop' turns True on SIGINT/SIGTERM (restoring the handlers after)."""
+    state = {"stop": False, "signal": None}
+
+    def handler(signum, _frame):
+        state["stop"], state["signal"] = True, signal.Signals(signum).name
+
+    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield state
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+
+
+class GraphRunner:
+    """Owns one rclpy Context, the nodes of a graph and a single-threaded executor."""
+
+    def __init__(self, specs: list[NodeSpec], extra_nodes=()):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.signals import SignalHandlerOptions
+
+        self.rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+        self.specs = specs
+        self.nodes = []
+        try:
+            for spec in specs:
+                self.nodes.append(create_node(spec, self.context))
+            for make in extra_nodes:
+                self.nodes.append(make(self.context))
+        except BaseException:
+            self.close()
+            raise
+        self.executor = SingleThreadedExecutor(context=self.context)
+        for node in self.nodes:
+            self.executor.add_node(node)
+
+    def node(self, label: str):
+        for spec, node in zip(self.specs, self.nodes):
+            if spec.label == label or spec.name == label:
+                return node
+        raise KeyError(label)
+
+    def finished(self) -> bool:
+        """True when a node marked exit_when_finished reports it is finished."""
+        return any(spec.exit_when_finished and getattr(node, "finished", False)
+                   for spec, node in zip(self.specs, self.nodes))
+
+    def spin(self, timeout_s: float | None = None, until=None, drain_s: float = 0.3) -> str:
+        """Spin until a finished node, ``until()``, the timeout, or a signal; returns the reason.
+
+        After a node finishes, messages already in flight (its last episode's events) are still
+        delivered for ``drain_s`` seconds.
+        """
+        deadline = None if timeout_s is None else time.monotonic() + timeout_s
+        with stop_on_signals() as state:
+            while self.rclpy.ok(context=self.context):
+                self.executor.spin_once(timeout_sec=0.05)
+                if state["stop"]:
+                    return state["signal"]
+                if self.finished():
+                    drain_end = time.monotonic() + drain_s
+                    while time.monotonic() < drain_end and not state["stop"]:
+                        self.executor.spin_once(timeout_sec=0.02)
+                    return "finished"
+                if until is not None and until():
+                    return "condition"
+                if deadline is not None and time.monotonic() > deadline:
+                    return "timeout"
+        return "shutdown"
+
+    def close(self) -> None:
+        # Executor first, then each node, then the context (ros2/examples composed.py order).
+        try:
+            if hasattr(self, "executor"):
+                self.executor.shutdown(timeout_sec=1.0)
+        finally:
+            for node in reversed(self.nodes):
+                node.destroy_node()
+            self.nodes = []
+            self.rclpy.try_shutdown(context=self.context)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def run_single_process(specs: list[NodeSpec], timeout_s: float | None = None) -> int:
+    with GraphRunner(specs) as runner:
+        reason = runner.spin(timeout_s)
+    print(f"[road launch] graph stopped: {reason}", file=sys.stderr)
+    return 0 if reason in ("finished", "SIGINT", "SIGTERM", "timeout", "shutdown") else 1
+
+
+def node_command(spec: NodeSpec) -> list[str]:
+    command = [sys.executable, "-m", "road.cli", "run", spec.kind, "--name", spec.name,
+               "--params-json", json.dumps(spec.parameters)]
+    if spec.namespace:
+        command += ["--namespace", spec.namespace]
+    if spec.exit_when_finished:
+        command.append("--exit-when-finished")
+    return command
+
+
+def run_multi_process(specs: list[NodeSpec], timeout_s: float | None = None, stop_grace_s: float = 5.0) -> int:
+    """One child process per node; the graph stops when a node exits (like a 'required' node)."""
+    children: list[tuple[NodeSpec, subprocess.Popen]] = []
+    status = 0
+    with stop_on_signals() as state:
+        try:
+            for spec in specs:
+                children.append((spec, subprocess.Popen(node_command(spec), env=os.environ.copy())))
+            deadline = None if timeout_s is None else time.monotonic() + timeout_s
+            while not state["stop"]:
+                time.sleep(0.1)
+                exited = [(spec, proc.returncode) for spec, proc in children if proc.poll() is not None]
+                if exited:
+                    for spec, code in exited:
+                        print(f"[road launch] {spec.label} exited with code {code}", file=sys.stderr)
+                        status = status or (code if not (spec.exit_when_finished and code == 0) else 0)
+                    break
+                if deadline is not None and time.monotonic() > deadline:
+                    break
+        finally:
+            for _, proc in children:
+                if proc.poll() is None:
+                    proc.send_signal(signal.SIGTERM)
+            end = time.monotonic() + stop_grace_s
+            for spec, proc in children:
+                try:
+                    proc.wait(timeout=max(0.1, end - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    print(f"[road launch] {spec.label} did not stop in {stop_grace_s}s; killing it", file=sys.stderr)
+                    proc.kill()
+                    proc.wait()
+    print(f"[road launch] graph stopped ({state['signal'] or 'node exit'})", file=sys.stderr)
+    return status
+
+
+def run_node(spec: NodeSpec) -> int:
+    """Body of ``road run``: one node in this process until it is finished or signalled."""
+    try:
+        with GraphRunner([spec]) as runner:
+            runner.spin()
+    except (GraphError, ValueError) as exc:
+        print(f"road run {spec.kind}: {exc}", file=sys.stderr)
+        return 2
+    return 0

@@ -91,8 +91,8 @@ def encode(schema_id: str, payload: dict) -> str:
     validate(message, schema_id)
     try:
         return json.dumps(message, allow_nan=False, separators=(",", ":"))
-    except ValueError as exc:
-        raise MessageError(schema_id, "$", str(exc)) from exc
+    except ValueError as exc:  # json refuses NaN and infinity with allow_nan=False
+        raise MessageError(schema_id, "$", f"non-finite number (NaN or infinity) is not valid JSON: {exc}") from exc
 
 
 def decode(text: str, schema_id: str) -> dict:

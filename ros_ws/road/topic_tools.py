@@ -153,11 +153,12 @@ def cmd_list(wait_s: float) -> int:
             print("no topics found (is a graph running in this ROS_DOMAIN_ID?)", file=sys.stderr)
             return 1
         width = max(len(n) for n in names)
-        print(f"{'topic':<{width}}  {'type':<28} pubs subs")
+        type_width = max(len(", ".join(t)) for t in names.values())
+        print(f"{'topic':<{width}}  {'type':<{type_width}}  pubs subs")
         for name in sorted(names):
             pubs = tool.node.count_publishers(name)
             subs = tool.node.count_subscribers(name)
-            print(f"{name:<{width}}  {', '.join(names[name]):<28} {pubs:>4} {subs:>4}")
+            print(f"{name:<{width}}  {', '.join(names[name]):<{type_width}}  {pubs:>4} {subs:>4}")
     return 0
 
 

@@ -1,0 +1,24 @@
+"""Test isolation for DDS: a ROS domain of our own per test run, discovery on localhost only.
+
+Set before rclpy is imported anywhere, so every Context in this process (and every child process,
+which inherits the environment) uses it.
+"""
+
+import os
+
+os.environ["ROS_DOMAIN_ID"] = str(100 + os.getpid() % 100)
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture
+def ros_context():
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+
+    context = rclpy.Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    yield context
+    rclpy.try_shutdown(context=context)

@@ -1,0 +1,43 @@
+"""A test node that records what it receives and publishes JSON commands (launch_testing_ros style)."""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from sensor_msgs.msg import Image
+from std_msgs.msg import Float32, String
+
+from msgs_json import codec, topics
+from road.ros_support import qos
+
+
+class Probe(Node):
+    def __init__(self, context, watch=(topics.BEV, topics.OBSERVATION, topics.COLLISION, topics.EPISODE, topics.DIAGNOSTICS), namespace=None):
+        super().__init__("road_test_probe", context=context, namespace=namespace)
+        self.received = {t.name: deque(maxlen=500) for t in watch}
+        classes = {"std_msgs/msg/String": String, "sensor_msgs/msg/Image": Image, "std_msgs/msg/Float32": Float32}
+        for topic in watch:
+            self.create_subscription(classes[topic.msg_type], topic.name,
+                                     lambda msg, name=topic.name: self.received[name].append(msg), qos(topic))
+        self.action_pub = self.create_publisher(String, topics.ACTION.name, qos(topics.ACTION))
+
+    def payloads(self, topic) -> list[dict]:
+        return [codec.decode(m.data, topic.schema) for m in self.received[topic.name]]
+
+    def send_raw(self, text: str) -> None:
+        self.action_pub.publish(String(data=text))
+
+    def send(self, **command) -> None:
+        self.send_raw(codec.encode("road/action", {"seed": None, **command}))
+
+
+def spin_until(executor: SingleThreadedExecutor, condition, timeout_s: float = 20.0) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+        if condition():
+            return True
+    return False

@@ -1,0 +1,82 @@
+"""The launcher (both modes) and the topic tools against a live graph."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from msgs_json import codec
+from road.graph import GraphError, load_graph, parse_graph
+from road.launch import GraphRunner
+
+REPO = Path(__file__).resolve().parents[1]
+DEMO_GRAPH = REPO / "ros_ws" / "launch" / "sim_demo.yaml"
+ROAD = [sys.executable, "-m", "road.cli"]
+
+
+def test_single_process_graph_runs_until_the_driver_is_finished():
+    specs = load_graph(DEMO_GRAPH, ["road_driver.episodes=2", "road_sim.scenario=roundabout"])
+    with GraphRunner(specs) as runner:
+        assert runner.spin(timeout_s=120) == "finished"
+        driver = runner.node("road_driver")
+        assert driver.episodes_done == 2 and sum(driver.outcomes.values()) == 2
+
+
+@pytest.mark.parametrize("graph, message", [
+    ({"nodes": [{"kind": "teleporter"}]}, "nodes[0].kind: 'teleporter' is not one of"),
+    ({"nodes": [{"kind": "sim"}, {"kind": "sim"}]}, "duplicate node 'road_sim'"),
+    ({"nodes": [{"kind": "sim", "colour": "red"}]}, "unknown keys ['colour']"),
+    ({"graph": []}, "non-empty 'nodes' list"),
+])
+def test_graph_file_errors_name_the_problem(graph, message):
+    with pytest.raises(GraphError) as caught:
+        parse_graph(graph, "test.yaml")
+    assert message in str(caught.value)
+
+
+def test_unknown_node_parameter_is_an_error():
+    specs = parse_graph({"nodes": [{"kind": "sim", "parameters": {"scenaro": "roundabout"}}]})
+    with pytest.raises(GraphError, match=r"has no parameter\(s\) \['scenaro'\]"):
+        GraphRunner(specs)
+
+
+def run_tool(*args, timeout=60):
+    return subprocess.run(ROAD + list(args), capture_output=True, text=True, timeout=timeout, cwd=REPO)
+
+
+def test_topic_tools_see_a_launched_multi_process_graph_which_stops_on_sigterm():
+    launcher = subprocess.Popen(ROAD + ["launch", str(DEMO_GRAPH), "--set", "road_driver.episodes=1000"],
+                                cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                start_new_session=True)
+    try:
+        echo = run_tool("topic", "echo", "/road/sim/collision", "--count", "1", "--timeout", "90", timeout=120)
+        assert echo.returncode == 0, echo.stderr
+        payload = json.loads(echo.stdout.split("\n---")[0])
+        codec.validate(payload, "road/collision")
+        assert "valid road/collision v1" in echo.stderr
+
+        listing = run_tool("topic", "list")
+        assert listing.returncode == 0, listing.stderr
+        rows = {line.split()[0]: line.split() for line in listing.stdout.splitlines()[1:]}
+        assert rows["/road/sim/bev"][1] == "sensor_msgs/msg/Image"
+        assert rows["/road/policy/action"][1:] == ["std_msgs/msg/String", "1", "1"]
+
+        image = run_tool("topic", "echo", "/road/sim/bev", "--count", "1", "--timeout", "30")
+        summary = json.loads(image.stdout.split("\n---")[0])
+        assert summary["width"] == 256 and summary["encoding"] == "rgb8" and len(summary["mean_per_channel"]) == 3
+
+        hz = run_tool("topic", "hz", "/road/sim/observation", "--duration", "3")
+        assert "average rate:" in hz.stdout
+    finally:
+        launcher.send_signal(signal.SIGTERM)
+        output, _ = launcher.communicate(timeout=30)
+    assert launcher.returncode == 0, output
+    assert "graph stopped" in output
+    time.sleep(0.5)
+    leftovers = subprocess.run(["pgrep", "-f", f"road.cli run .*{os.getpid()}"], capture_output=True)
+    assert leftovers.returncode == 1

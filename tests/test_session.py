@@ -1,0 +1,99 @@
+"""The ROS-free simulation session: episodes, collision events with the right partner, BEV frames."""
+
+import numpy as np
+import pytest
+from highway_env import utils
+
+from msgs_json import codec
+from road_sim_node.bev import EGO
+from road_sim_node.session import EpisodeOver, SimConfig, SimSession
+
+
+def drive_until_collision(session, action_name, max_episodes=40):
+    """Drive episodes with one constant action until the ego crashes; return (collision, session)."""
+    for episode in range(max_episodes):
+        result = session.reset(episode)
+        action = result.observation["action_names"].index(action_name)
+        while not session.done:
+            result = session.step(action)
+            if result.collision is not None:
+                return result.collision, result
+    raise AssertionError(f"no collision in {max_episodes} episodes of {action_name}")
+
+
+def polygon(party):
+    x, y = party["position"]
+    c, s = np.cos(party["heading_rad"]), np.sin(party["heading_rad"])
+    half_l, half_w = party["length_m"] / 2, party["width_m"] / 2
+    corners = np.array([[-half_l, -half_w], [-half_l, half_w], [half_l, half_w], [half_l, -half_w], [-half_l, -half_w]])
+    return corners @ np.array([[c, s], [-s, c]]) + np.array([x, y])
+
+
+@pytest.mark.parametrize("scenario", ["intersection", "roundabout"])
+def test_collision_event_identifies_the_partner(scenario):
+    session = SimSession(SimConfig(scenario=scenario, seed=11, density=1.5))
+    collision, result = drive_until_collision(session, "FASTER")
+    codec.validate({"schema": "road/collision", "version": 1, **collision}, "road/collision")
+    ego, other = collision["ego"], collision["other"]
+    assert ego["kind"] == "ego" and ego["id"] == 0 and other["id"] > 0
+    # At the impact frame the two bodies touch (or are within highway-env's one-frame look-ahead).
+    touching, will_touch, _ = utils.are_polygons_intersecting(
+        polygon(ego), polygon(other), np.array(ego["velocity"]) / 15, np.array(other["velocity"]) / 15)
+    assert touching or will_touch
+    # The partner is the crashed vehicle of the simulation with that id, and no other vehicle is closer.
+    records = session.env.observer.records
+    by_id = {records[id(v)].vehicle_id: v for v in session.env.road.vehicles if id(v) in records}
+    assert by_id[other["id"]].crashed
+    assert result.observation["collision_id"] == collision["collision_id"]
+    assert result.observation["outcome"] == "crash" and result.episode_end["outcome"] == "crash"
+    assert len(ego["track"]) > 1 and ego["track"][-1][:2] == pytest.approx(ego["position"])
+
+
+def test_parties_carry_route_and_priority_facts():
+    session = SimSession(SimConfig(scenario="intersection", seed=5, ego_origin="west", ego_turn="left"))
+    result = session.reset(0)
+    assert session.ego_start == {"origin": "west", "destination": "north", "turn": "left"}
+    assert result.observation["reward_terms"]["road_width_m"] == pytest.approx(4.0)
+    party = session.env.observer.party(session.env.vehicle, "ego")
+    assert party["region"] == "approach" and party["lane_priority"] == 3  # west-east is the major road
+    assert party["lane_index"][:2] == ["o1", "ir1"] and party["distance_to_conflict_zone_m"] > 0
+
+
+def test_bev_frame_is_small_rgb8_with_the_ego_in_green_at_the_centre():
+    session = SimSession(SimConfig(scenario="roundabout", seed=2))
+    frame = session.reset(0).bev
+    assert frame.shape == (256, 256, 3) and frame.dtype == np.uint8 and frame.nbytes <= 512 * 1024
+    centre = frame[120:136, 120:136].reshape(-1, 3)
+    assert (centre == np.array(EGO, np.uint8)).all(axis=1).sum() >= 10
+    assert (session.render() == frame).all(), "rendering is deterministic"
+
+
+def test_lock_step_refuses_invalid_actions_and_steps_after_the_end():
+    session = SimSession(SimConfig(scenario="intersection", seed=1))
+    session.reset(0)
+    with pytest.raises(ValueError, match=r"not in \[0, 3\)"):
+        session.step(7)
+    while not session.done:
+        session.step(1)
+    with pytest.raises(EpisodeOver):
+        session.step(1)
+
+
+def test_config_errors_name_the_parameter():
+    with pytest.raises(ValueError, match="scenario='highway'"):
+        SimSession(SimConfig(scenario="highway"))
+    with pytest.raises(ValueError, match="image_size=1024"):
+        SimSession(SimConfig(image_size=1024))
+
+
+def test_same_seed_same_episode():
+    def run():
+        session = SimSession(SimConfig(scenario="intersection", seed=9))
+        session.reset(3)
+        positions = []
+        while not session.done:
+            session.step(2)
+            positions.append(session.env.vehicle.position.copy())
+        return np.array(positions)
+
+    assert np.array_equal(run(), run())

@@ -1,0 +1,87 @@
+"""The benchmark's side of the lock-step: send an action, wait for everything it produces."""
+
+from __future__ import annotations
+
+import time
+
+from rclpy.node import Node
+from sensor_msgs.msg import Image
+
+from msgs_json import topics
+from road.bench import action_sequence
+from road.ros_support import MessageGate, qos, stamp_key
+
+
+class BenchDriver(Node):
+    """Drives ``steps`` steps; an action is sent only once its predecessor's observation, BEV frame
+    and (on a crash) collision event have all arrived."""
+
+    def __init__(self, context, seed: int, steps: int):
+        super().__init__("road_bench_driver", context=context)
+        self.seed, self.steps = seed, steps
+        self.gate = MessageGate(self)
+        self.action_pub = self.gate.publisher(topics.ACTION)
+        self.gate.subscribe(topics.OBSERVATION, self.on_observation)
+        self.gate.subscribe(topics.COLLISION, self.on_collision)
+        self.create_subscription(Image, topics.BEV.name, self.on_frame, qos(topics.BEV))
+        self.frames: set = set()
+        self.collisions: set = set()
+        self.pending: dict | None = None
+        self.actions: list[int] = []
+        self.sent = 0
+        self.episode = 0
+        self.started_at = None
+        self.finished_at = None
+        self._timer = self.create_timer(0.05, self._start)
+
+    @property
+    def done(self) -> bool:
+        return self.finished_at is not None
+
+    def steps_per_s(self) -> float:
+        return self.steps / (self.finished_at - self.started_at)
+
+    def _start(self) -> None:
+        if self.action_pub.get_subscription_count() == 0:
+            return
+        self._timer.cancel()
+        self._send({"command": "reset", "episode": 0, "step": 0, "seed": None})
+
+    def _send(self, command: dict) -> None:
+        self.gate.publish(self.action_pub, topics.ACTION, command)
+
+    def on_frame(self, msg: Image) -> None:
+        self.frames.add(stamp_key(msg.header.stamp))
+        self._advance()
+
+    def on_collision(self, collision: dict) -> None:
+        self.collisions.add(collision["collision_id"])
+        self._advance()
+
+    def on_observation(self, observation: dict) -> None:
+        self.pending = observation
+        self._advance()
+
+    def _advance(self) -> None:
+        observation = self.pending
+        if observation is None or self.done:
+            return
+        if stamp_key(observation["bev_stamp"]) not in self.frames:
+            return
+        if observation["collision_id"] and observation["collision_id"] not in self.collisions:
+            return
+        self.pending = None
+        self.frames.clear()
+        if self.started_at is None:  # the first reset (map drawing, discovery) is not timed
+            self.started_at = time.perf_counter()
+            self.actions = action_sequence(self.seed, self.steps, len(observation["action_names"]))
+        if self.sent == self.steps:
+            self.finished_at = time.perf_counter()
+            return
+        if observation["outcome"] is not None:
+            self.episode += 1
+            self._send({"command": "reset", "episode": self.episode, "step": 0, "seed": None})
+            return
+        self._send({"command": "step", "episode": self.episode, "step": observation["step"],
+                    "action": self.actions[self.sent]})
+        self.sent += 1

@@ -1,0 +1,148 @@
+"""A road network that finds a position's closest lane by testing all lanes in one numpy pass.
+
+Stock ``get_closest_lane_index`` evaluates ``distance_with_heading`` lane by lane in Python for every
+vehicle at every frame. Here the same distance is computed for all lanes at once with array
+arithmetic; it can differ from the stock value by rounding (~1e-13 m), so every lane whose distance
+lies within ``TIE_MARGIN`` of the best is re-evaluated with highway-env's own lane code, and the
+first minimum among those wins, as in stock. Any lane outside the margin is strictly farther under
+either arithmetic, so the answer is always the stock answer; the re-evaluation is only needed near
+lane junctions, where two lanes are almost equally close.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from highway_env.road.lane import CircularLane, SineLane, StraightLane
+from highway_env.road.road import RoadNetwork
+
+from road_sim_node.fast_core.lanes import PI, TWO_PI, accelerate_lane
+
+TIE_MARGIN = 1e-7
+"""[m] lanes closer than this to the best approximate distance are re-checked exactly."""
+
+
+def _wrap(x: np.ndarray) -> np.ndarray:
+    return ((x + PI) % TWO_PI) - PI
+
+
+class LaneIndex:
+    """Geometry arrays of every lane, in the network's iteration order (the stock tie order)."""
+
+    def __init__(self, network: RoadNetwork):
+        self.indexes, self.lanes = [], []
+        for _from, to_dict in network.graph.items():
+            for _to, lanes in to_dict.items():
+                for _id, lane in enumerate(lanes):
+                    self.indexes.append((_from, _to, _id))
+                    self.lanes.append(lane)
+        self.supported = all([accelerate_lane(lane) for lane in self.lanes])
+        if not self.supported:
+            return
+        straight = [k for k, lane in enumerate(self.lanes) if isinstance(lane, StraightLane)]
+        circular = [k for k, lane in enumerate(self.lanes) if isinstance(lane, CircularLane)]
+        self.straight_at = np.array(straight, dtype=int)
+        self.circular_at = np.array(circular, dtype=int)
+        s_lanes = [self.lanes[k] for k in straight]
+        self.s_start = np.array([lane.start for lane in s_lanes], dtype=float).reshape(-1, 2)
+        self.s_direction = np.array([lane.direction for lane in s_lanes], dtype=float).reshape(-1, 2)
+        self.s_lateral = np.array([lane.direction_lateral for lane in s_lanes], dtype=float).reshape(-1, 2)
+        self.s_heading = np.array([lane.heading for lane in s_lanes], dtype=float)
+        self.s_length = np.array([lane.length for lane in s_lanes], dtype=float)
+        is_sine = [isinstance(lane, SineLane) for lane in s_lanes]
+        self.any_sine = any(is_sine)
+        self.s_amplitude = np.array([lane.amplitude if sine else 0.0 for lane, sine in zip(s_lanes, is_sine)])
+        self.s_pulsation = np.array([lane.pulsation if sine else 0.0 for lane, sine in zip(s_lanes, is_sine)])
+        self.s_phase = np.array([lane.phase if sine else 0.0 for lane, sine in zip(s_lanes, is_sine)])
+        c_lanes = [self.lanes[k] for k in circular]
+        self.c_center = np.array([lane.center for lane in c_lanes], dtype=float).reshape(-1, 2)
+        self.c_radius = np.array([lane.radius for lane in c_lanes], dtype=float)
+        self.c_start_phase = np.array([lane.start_phase for lane in c_lanes], dtype=float)
+        self.c_direction = np.array([lane.direction for lane in c_lanes], dtype=float)
+        self.c_length = np.array([lane.length for lane in c_lanes], dtype=float)
+
+    def approximate_distances(self, positions: np.ndarray, headings: np.ndarray) -> np.ndarray:
+        """(vehicles, lanes) ``distance_with_heading``, up to rounding."""
+        out = np.empty((positions.shape[0], len(self.lanes)))
+        h = headings[:, None]
+        if self.straight_at.size:
+            delta = positions[:, None, :] - self.s_start[None]
+            s = np.einsum("nlk,lk->nl", delta, self.s_direction)
+            r = np.einsum("nlk,lk->nl", delta, self.s_lateral)
+            lane_heading = self.s_heading
+            if self.any_sine:
+                wave = self.s_pulsation * s + self.s_phase
+                r = r - self.s_amplitude * np.sin(wave)
+                lane_heading = lane_heading + np.arctan(self.s_amplitude * self.s_pulsation * np.cos(wave))
+            out[:, self.straight_at] = (
+                np.abs(r) + np.maximum(s - self.s_length, 0) + np.maximum(-s, 0) + np.abs(_wrap(h - lane_heading))
+            )
+        if self.circular_at.size:
+            delta = positions[:, None, :] - self.c_center[None]
+            phi = np.arctan2(delta[..., 1], delta[..., 0])
+            phi = self.c_start_phase + _wrap(phi - self.c_start_phase)
+            rho = np.sqrt(delta[..., 0] ** 2 + delta[..., 1] ** 2)
+            s = self.c_direction * (phi - self.c_start_phase) * self.c_radius
+            r = self.c_direction * (self.c_radius - rho)
+            lane_heading = phi + PI / 2 * self.c_direction
+            out[:, self.circular_at] = (
+                np.abs(r) + np.maximum(s - self.c_length, 0) + np.maximum(-s, 0) + np.abs(_wrap(h - lane_heading))
+            )
+        return out
+
+    def resolve(self, approximate: np.ndarray, position, heading):
+        """The stock argmin for one position, from its approximate distance row."""
+        best = int(np.argmin(approximate))
+        if np.isnan(approximate[best]) or np.isnan(approximate).any():
+            return None
+        near = np.flatnonzero(approximate <= approximate[best] + TIE_MARGIN)
+        if near.size == 1:
+            return self.indexes[best]
+        exact = [self.lanes[k]._stock_twin.distance_with_heading(position, heading) for k in near]
+        return self.indexes[int(near[int(np.argmin(exact))])]
+
+
+class FastRoadNetwork(RoadNetwork):
+    """``RoadNetwork`` with a vectorised, exact ``get_closest_lane_index``."""
+
+    _lane_index: LaneIndex | None = None
+
+    @property
+    def lane_index_table(self) -> LaneIndex:
+        if self._lane_index is None:
+            self._lane_index = LaneIndex(self)
+        return self._lane_index
+
+    def add_lane(self, _from: str, _to: str, lane) -> None:
+        super().add_lane(_from, _to, lane)
+        self._lane_index = None
+
+    def get_closest_lane_index(self, position, heading=None):
+        table = self.lane_index_table
+        if heading is None or not table.supported:
+            return super().get_closest_lane_index(position, heading)
+        position = np.asarray(position, dtype=float)
+        row = table.approximate_distances(position[None], np.array([float(heading)]))[0]
+        found = table.resolve(row, position, heading)
+        return super().get_closest_lane_index(position, heading) if found is None else found
+
+    def closest_lane_indexes(self, positions: np.ndarray, headings: np.ndarray) -> list:
+        """``get_closest_lane_index`` of many (position, heading) pairs in one pass."""
+        table = self.lane_index_table
+        if not table.supported:
+            return [super(FastRoadNetwork, self).get_closest_lane_index(p, h) for p, h in zip(positions, headings)]
+        rows = table.approximate_distances(positions, headings)
+        result = []
+        for k in range(len(rows)):
+            found = table.resolve(rows[k], positions[k], headings[k])
+            if found is None:
+                found = super().get_closest_lane_index(positions[k], headings[k])
+            result.append(found)
+        return result
+
+
+def accelerate_network(network: RoadNetwork) -> FastRoadNetwork:
+    if type(network) is RoadNetwork:
+        network.__class__ = FastRoadNetwork
+    network._lane_index = None
+    network.lane_index_table  # re-classes the lanes now, before any vehicle looks them up
+    return network

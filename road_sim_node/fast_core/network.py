@@ -63,42 +63,49 @@ class LaneIndex:
     def approximate_distances(self, positions: np.ndarray, headings: np.ndarray) -> np.ndarray:
         """(vehicles, lanes) ``distance_with_heading``, up to rounding."""
         out = np.empty((positions.shape[0], len(self.lanes)))
-        h = headings[:, None]
+        x, y, h = positions[:, 0:1], positions[:, 1:2], headings[:, None]
         if self.straight_at.size:
-            delta = positions[:, None, :] - self.s_start[None]
-            s = np.einsum("nlk,lk->nl", delta, self.s_direction)
-            r = np.einsum("nlk,lk->nl", delta, self.s_lateral)
+            dx, dy = x - self.s_start[:, 0], y - self.s_start[:, 1]
+            s = dx * self.s_direction[:, 0] + dy * self.s_direction[:, 1]
+            r = dx * self.s_lateral[:, 0] + dy * self.s_lateral[:, 1]
             lane_heading = self.s_heading
             if self.any_sine:
                 wave = self.s_pulsation * s + self.s_phase
                 r = r - self.s_amplitude * np.sin(wave)
                 lane_heading = lane_heading + np.arctan(self.s_amplitude * self.s_pulsation * np.cos(wave))
-            out[:, self.straight_at] = (
-                np.abs(r) + np.maximum(s - self.s_length, 0) + np.maximum(-s, 0) + np.abs(_wrap(h - lane_heading))
-            )
+            beyond = np.maximum(s - self.s_length, 0) + np.maximum(-s, 0)
+            out[:, self.straight_at] = np.abs(r) + beyond + np.abs(_wrap(h - lane_heading))
         if self.circular_at.size:
-            delta = positions[:, None, :] - self.c_center[None]
-            phi = np.arctan2(delta[..., 1], delta[..., 0])
-            phi = self.c_start_phase + _wrap(phi - self.c_start_phase)
-            rho = np.sqrt(delta[..., 0] ** 2 + delta[..., 1] ** 2)
+            dx, dy = x - self.c_center[:, 0], y - self.c_center[:, 1]
+            phi = self.c_start_phase + _wrap(np.arctan2(dy, dx) - self.c_start_phase)
             s = self.c_direction * (phi - self.c_start_phase) * self.c_radius
-            r = self.c_direction * (self.c_radius - rho)
+            r = self.c_direction * (self.c_radius - np.sqrt(dx * dx + dy * dy))
             lane_heading = phi + PI / 2 * self.c_direction
-            out[:, self.circular_at] = (
-                np.abs(r) + np.maximum(s - self.c_length, 0) + np.maximum(-s, 0) + np.abs(_wrap(h - lane_heading))
-            )
+            beyond = np.maximum(s - self.c_length, 0) + np.maximum(-s, 0)
+            out[:, self.circular_at] = np.abs(r) + beyond + np.abs(_wrap(h - lane_heading))
         return out
 
     def resolve(self, approximate: np.ndarray, position, heading):
-        """The stock argmin for one position, from its approximate distance row."""
-        best = int(np.argmin(approximate))
-        if np.isnan(approximate[best]) or np.isnan(approximate).any():
+        """The stock argmin for one position, from its approximate distance row (None: NaN seen)."""
+        if np.isnan(approximate).any():
             return None
+        best = int(np.argmin(approximate))
         near = np.flatnonzero(approximate <= approximate[best] + TIE_MARGIN)
         if near.size == 1:
             return self.indexes[best]
         exact = [self.lanes[k]._stock_twin.distance_with_heading(position, heading) for k in near]
         return self.indexes[int(near[int(np.argmin(exact))])]
+
+    def resolve_rows(self, rows: np.ndarray, positions, headings) -> list:
+        """:meth:`resolve` for every row; rows without a near tie need no Python work."""
+        best = np.argmin(rows, axis=1)
+        best_value = rows[np.arange(len(rows)), best]
+        unique = ((rows <= best_value[:, None] + TIE_MARGIN).sum(axis=1) == 1) & ~np.isnan(rows).any(axis=1)
+        indexes = self.indexes
+        return [
+            indexes[b] if ok else self.resolve(rows[k], positions[k], headings[k])
+            for k, (b, ok) in enumerate(zip(best.tolist(), unique.tolist()))
+        ]
 
 
 class FastRoadNetwork(RoadNetwork):
@@ -131,12 +138,10 @@ class FastRoadNetwork(RoadNetwork):
         if not table.supported:
             return [super(FastRoadNetwork, self).get_closest_lane_index(p, h) for p, h in zip(positions, headings)]
         rows = table.approximate_distances(positions, headings)
-        result = []
-        for k in range(len(rows)):
-            found = table.resolve(rows[k], positions[k], headings[k])
+        result = table.resolve_rows(rows, positions, headings)
+        for k, found in enumerate(result):
             if found is None:
-                found = super().get_closest_lane_index(positions[k], headings[k])
-            result.append(found)
+                result[k] = super().get_closest_lane_index(positions[k], headings[k])
         return result
 
 

@@ -36,8 +36,23 @@ class FastRoadCore(Road):
     """Frame loop of ``Road`` with a batched lane update, pruned collisions and neighbour search."""
 
     pending_lane_updates = None
+    _neighbour_snapshot = None
 
     # --- frame --------------------------------------------------------------------------------
+    def act(self) -> None:
+        # Nobody moves while vehicles decide, so one snapshot of positions serves every search.
+        self._neighbour_snapshot = self._snapshot()
+        try:
+            super().act()
+        finally:
+            self._neighbour_snapshot = None
+
+    def _snapshot(self) -> list:
+        """(object, x, y) of every non-landmark the neighbour search considers, in stock order."""
+        return [
+            (v, *v.position.tolist()) for v in self.vehicles + self.objects if not isinstance(v, Landmark)
+        ]
+
     def step(self, dt: float) -> None:
         self.pending_lane_updates = pending = []
         try:
@@ -78,7 +93,9 @@ class FastRoadCore(Road):
             return
         for i, vehicle in enumerate(vehicles):
             for j in candidates.get(i, ()):
-                vehicle.handle_collisions(vehicles[j], dt)
+                other = vehicles[j]
+                if not _bodies_clearly_apart(vehicle, other, dt):
+                    vehicle.handle_collisions(other, dt)
             for other in objects:
                 vehicle.handle_collisions(other, dt)
 
@@ -117,10 +134,12 @@ class FastRoadCore(Road):
             if not all(hasattr(l, "contains_box") for l, _ in lanes_offsets):
                 return super().neighbour_vehicles(vehicle, lane_index)
         boxes = [self._box(search_lane) for search_lane, _ in lanes_offsets]
-        for v in self.vehicles + self.objects:
-            if v is vehicle or isinstance(v, Landmark):
+        snapshot = self._neighbour_snapshot
+        if snapshot is None:
+            snapshot = self._snapshot()
+        for v, x, y in snapshot:
+            if v is vehicle:
                 continue
-            x, y = v.position
             for (search_lane, offset), (x_min, x_max, y_min, y_max) in zip(lanes_offsets, boxes):
                 if not (x_min <= x <= x_max and y_min <= y <= y_max):
                     continue
@@ -164,6 +183,64 @@ class FastRoadCore(Road):
         if count:
             objects_ = objects_[:count]
         return objects_
+
+
+def rectangles_clearly_apart(a: tuple, b: tuple, shift_x: float = 0.0, shift_y: float = 0.0) -> bool:
+    """Whether an edge normal of rectangle ``a`` or ``b`` separates them by more than PAIR_MARGIN.
+
+    Rectangles are (x, y, heading, length, width). ``shift`` is a's displacement relative to b:
+    a's projection is stretched by it on each axis as ``utils.are_polygons_intersecting`` does.
+    When this holds, the stock polygon test reports neither "intersecting" nor "will intersect"
+    (it tests the same axes, up to sign) and no point of one rectangle lies in the other.
+    """
+    ax, ay, a_heading, a_length, a_width = a
+    bx, by, b_heading, b_length, b_width = b
+    ca, sa, cb, sb = math.cos(a_heading), math.sin(a_heading), math.cos(b_heading), math.sin(b_heading)
+    for nx, ny in ((ca, sa), (-sa, ca), (cb, sb), (-sb, cb)):
+        a_center = ax * nx + ay * ny
+        b_center = bx * nx + by * ny
+        a_half = a_length / 2 * abs(ca * nx + sa * ny) + a_width / 2 * abs(-sa * nx + ca * ny)
+        b_half = b_length / 2 * abs(cb * nx + sb * ny) + b_width / 2 * abs(-sb * nx + cb * ny)
+        min_a, max_a = a_center - a_half, a_center + a_half
+        min_b, max_b = b_center - b_half, b_center + b_half
+        shift = shift_x * nx + shift_y * ny
+        if shift < 0:
+            min_a += shift
+        else:
+            max_a += shift
+        gap = min_b - max_a if min_a < min_b else min_a - max_b
+        if gap > PAIR_MARGIN:
+            return True
+    return False
+
+
+def rotated_rectangles_clearly_disjoint(rect_1: tuple, rect_2: tuple) -> bool:
+    """A sufficient condition for ``utils.rotated_rectangles_intersect(rect_1, rect_2)`` to be false.
+
+    Rectangles are (center, length, width, angle). The stock test places one rectangle's corners,
+    mid-points and centre correctly but checks them against the other rectangle rotated by minus
+    its angle (``point_in_rotated_rectangle`` rotates the point by +angle into the frame), so each
+    direction of the test is ruled out against that mirrored rectangle.
+    """
+    (c1, l1, w1, h1), (c2, l2, w2, h2) = rect_1, rect_2
+    (x1, y1), (x2, y2), h1, h2 = c1.tolist(), c2.tolist(), float(h1), float(h2)
+    return rectangles_clearly_apart((x1, y1, h1, l1, w1), (x2, y2, -h2, l2, w2)) and rectangles_clearly_apart(
+        (x2, y2, h2, l2, w2), (x1, y1, -h1, l1, w1)
+    )
+
+
+def _bodies_clearly_apart(vehicle, other, dt: float) -> bool:
+    """The stock ``_is_colliding`` polygon test would find no contact now or within ``dt``."""
+    (ax, ay), (bx, by) = vehicle.position.tolist(), other.position.tolist()
+    a_speed, b_speed = vehicle.speed * dt, other.speed * dt
+    a_heading, b_heading = float(vehicle.heading), float(other.heading)
+    shift_x = a_speed * math.cos(a_heading) - b_speed * math.cos(b_heading)
+    shift_y = a_speed * math.sin(a_heading) - b_speed * math.sin(b_heading)
+    return rectangles_clearly_apart(
+        (ax, ay, a_heading, vehicle.LENGTH, vehicle.WIDTH),
+        (bx, by, b_heading, other.LENGTH, other.WIDTH),
+        shift_x, shift_y,
+    )
 
 
 def predict_constant_speed(vehicle, times: np.ndarray):
@@ -298,10 +375,11 @@ class FastRegulatedRoad(ObservedRegulatedRoad, FastRoadCore):
             delta = positions_2[k] - positions_1[k]
             if math.sqrt(delta.dot(delta)) > v1.LENGTH:  # == np.linalg.norm
                 continue
-            if utils.rotated_rectangles_intersect(
-                (positions_1[k], 1.5 * v1.LENGTH, 0.9 * v1.WIDTH, headings_1[k]),
-                (positions_2[k], 1.5 * v2.LENGTH, 0.9 * v2.WIDTH, headings_2[k]),
-            ):
+            rect_1 = (positions_1[k], 1.5 * v1.LENGTH, 0.9 * v1.WIDTH, headings_1[k])
+            rect_2 = (positions_2[k], 1.5 * v2.LENGTH, 0.9 * v2.WIDTH, headings_2[k])
+            if rotated_rectangles_clearly_disjoint(rect_1, rect_2):
+                continue
+            if utils.rotated_rectangles_intersect(rect_1, rect_2):
                 return True
         return False
 

@@ -1,0 +1,48 @@
+import pytest
+
+from road_policy_node.reward import RewardConfig, reward_terms
+
+
+def terms(**overrides):
+    base = {"progress_m": 9.0, "lateral_deviation_m": 1.0, "road_width_m": 4.0, "speed_mps": 4.5,
+            "speed_max_mps": 9.0, "crashed": False, "arrived": False, "off_road": False, "off_route": False}
+    return {**base, **overrides}
+
+
+def test_step_terms_follow_the_paper_coefficients():
+    r = reward_terms(terms(), None, None, RewardConfig())
+    assert r["distance"] == pytest.approx(0.9)
+    assert r["centre"] == pytest.approx(0.01 * 0.75)
+    assert r["speed"] == pytest.approx(0.05)
+    assert r["arrival"] == r["crash"] == r["early_termination"] == 0
+    assert r["total"] == pytest.approx(0.9 + 0.0075 + 0.05)
+
+
+@pytest.mark.parametrize("ratio, expected", [(1.0, -20.0), (0.5, -10.0), (0.0, 0.0)])
+def test_crash_penalty_scales_with_liability_in_road_mode(ratio, expected):
+    r = reward_terms(terms(crashed=True), "crash", ratio, RewardConfig())
+    assert r["crash"] == pytest.approx(expected)
+    assert r["total"] == pytest.approx(expected + r["distance"] + r["centre"] + r["speed"])
+
+
+@pytest.mark.parametrize("ratio", [1.0, 0.5, 0.0])
+def test_baseline_crash_penalty_ignores_liability(ratio):
+    assert reward_terms(terms(crashed=True), "crash", ratio, RewardConfig(mode="baseline"))["crash"] == -20.0
+
+
+def test_lambda_weights_the_responsibility_penalty():
+    r = reward_terms(terms(crashed=True), "crash", 0.5, RewardConfig(responsibility_weight=2.0))
+    assert r["crash"] == pytest.approx(-20.0)
+
+
+def test_arrival_and_early_termination():
+    assert reward_terms(terms(arrived=True), "arrival", None, RewardConfig())["arrival"] == 40.0
+    assert reward_terms(terms(off_road=True), "off_road", None, RewardConfig())["early_termination"] == -20.0
+    assert reward_terms(terms(off_route=True), None, None, RewardConfig())["early_termination"] == -20.0
+
+
+def test_road_mode_crash_without_a_verdict_is_an_error():
+    with pytest.raises(ValueError, match="liability ratio"):
+        reward_terms(terms(crashed=True), "crash", None, RewardConfig())
+    with pytest.raises(ValueError, match="reward mode"):
+        RewardConfig(mode="lenient")

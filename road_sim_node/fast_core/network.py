@@ -59,40 +59,46 @@ class LaneIndex:
         self.c_start_phase = np.array([lane.start_phase for lane in c_lanes], dtype=float)
         self.c_direction = np.array([lane.direction for lane in c_lanes], dtype=float)
         self.c_length = np.array([lane.length for lane in c_lanes], dtype=float)
+        # phi - start_phase and the lane heading follow from the wrapped relative angle directly.
+        self.c_heading_offset = self.c_start_phase + PI / 2 * self.c_direction
+        self.s_offset = np.einsum("lk,lk->l", self.s_start, self.s_direction)
+        self.r_offset = np.einsum("lk,lk->l", self.s_start, self.s_lateral)
+        self.column_lane = np.concatenate([self.straight_at, self.circular_at]).astype(int)
+        """Network-order lane number of each column of :meth:`approximate_distances`."""
 
     def approximate_distances(self, positions: np.ndarray, headings: np.ndarray) -> np.ndarray:
-        """(vehicles, lanes) ``distance_with_heading``, up to rounding."""
-        out = np.empty((positions.shape[0], len(self.lanes)))
+        """(vehicles, lanes) ``distance_with_heading``, up to rounding; columns in ``column_lane`` order."""
         x, y, h = positions[:, 0:1], positions[:, 1:2], headings[:, None]
+        parts = []
         if self.straight_at.size:
-            dx, dy = x - self.s_start[:, 0], y - self.s_start[:, 1]
-            s = dx * self.s_direction[:, 0] + dy * self.s_direction[:, 1]
-            r = dx * self.s_lateral[:, 0] + dy * self.s_lateral[:, 1]
+            s = x * self.s_direction[:, 0] + y * self.s_direction[:, 1] - self.s_offset
+            r = x * self.s_lateral[:, 0] + y * self.s_lateral[:, 1] - self.r_offset
             lane_heading = self.s_heading
             if self.any_sine:
                 wave = self.s_pulsation * s + self.s_phase
                 r = r - self.s_amplitude * np.sin(wave)
                 lane_heading = lane_heading + np.arctan(self.s_amplitude * self.s_pulsation * np.cos(wave))
             beyond = np.maximum(s - self.s_length, 0) + np.maximum(-s, 0)
-            out[:, self.straight_at] = np.abs(r) + beyond + np.abs(_wrap(h - lane_heading))
+            parts.append(np.abs(r) + beyond + np.abs(_wrap(h - lane_heading)))
         if self.circular_at.size:
             dx, dy = x - self.c_center[:, 0], y - self.c_center[:, 1]
-            phi = self.c_start_phase + _wrap(np.arctan2(dy, dx) - self.c_start_phase)
-            s = self.c_direction * (phi - self.c_start_phase) * self.c_radius
+            relative_phi = _wrap(np.arctan2(dy, dx) - self.c_start_phase)
+            s = self.c_direction * relative_phi * self.c_radius
             r = self.c_direction * (self.c_radius - np.sqrt(dx * dx + dy * dy))
-            lane_heading = phi + PI / 2 * self.c_direction
+            lane_heading = relative_phi + self.c_heading_offset
             beyond = np.maximum(s - self.c_length, 0) + np.maximum(-s, 0)
-            out[:, self.circular_at] = np.abs(r) + beyond + np.abs(_wrap(h - lane_heading))
-        return out
+            parts.append(np.abs(r) + beyond + np.abs(_wrap(h - lane_heading)))
+        return parts[0] if len(parts) == 1 else np.concatenate(parts, axis=1)
 
     def resolve(self, approximate: np.ndarray, position, heading):
         """The stock argmin for one position, from its approximate distance row (None: NaN seen)."""
         if np.isnan(approximate).any():
             return None
         best = int(np.argmin(approximate))
-        near = np.flatnonzero(approximate <= approximate[best] + TIE_MARGIN)
+        near = np.sort(self.column_lane[approximate <= approximate[best] + TIE_MARGIN])
         if near.size == 1:
-            return self.indexes[best]
+            return self.indexes[int(near[0])]
+        # Exact stock distances, first minimum in network order: the stock tie rule.
         exact = [self.lanes[k]._stock_twin.distance_with_heading(position, heading) for k in near]
         return self.indexes[int(near[int(np.argmin(exact))])]
 
@@ -100,10 +106,10 @@ class LaneIndex:
         """:meth:`resolve` for every row; rows without a near tie need no Python work."""
         best = np.argmin(rows, axis=1)
         best_value = rows[np.arange(len(rows)), best]
-        unique = ((rows <= best_value[:, None] + TIE_MARGIN).sum(axis=1) == 1) & ~np.isnan(rows).any(axis=1)
-        indexes = self.indexes
+        unique = ((rows <= best_value[:, None] + TIE_MARGIN).sum(axis=1) == 1) & ~np.isnan(best_value)
+        indexes, column_lane = self.indexes, self.column_lane.tolist()
         return [
-            indexes[b] if ok else self.resolve(rows[k], positions[k], headings[k])
+            indexes[column_lane[b]] if ok else self.resolve(rows[k], positions[k], headings[k])
             for k, (b, ok) in enumerate(zip(best.tolist(), unique.tolist()))
         ]
 

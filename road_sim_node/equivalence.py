@@ -119,11 +119,13 @@ class ScenarioReport:
 _ENVS: dict = {}
 
 
-def _env(scenario: str, core: str):
-    """One environment per (scenario, core) per process, reset for every episode."""
-    key = (scenario, core)
+def _env(scenario: str, core: str, density: float = 1.0):
+    """One environment per (scenario, core, density) per process, reset for every episode."""
+    key = (scenario, core, density)
     if key not in _ENVS:
-        _ENVS[key] = make_env(SimConfig(scenario=scenario, core=core))
+        config = SimConfig(scenario=scenario, core=core, density=density)
+        config.validate()
+        _ENVS[key] = make_env(config)
     return _ENVS[key]
 
 
@@ -134,9 +136,9 @@ def _outcome(env, terminated: bool, truncated: bool) -> str | None:
     return "timeout" if truncated else None
 
 
-def run_episode(scenario: str, core: str, seed: int, max_steps: int = 1000) -> EpisodeTrace:
+def run_episode(scenario: str, core: str, seed: int, max_steps: int = 1000, density: float = 1.0) -> EpisodeTrace:
     """Play the episode of ``seed`` with its fixed action sequence on one core."""
-    env = _env(scenario, core)
+    env = _env(scenario, core, density)
     obs, _ = env.reset(seed=seed)
     actions = action_sequence(seed, max_steps, env.action_space.n)
     positions = [env.vehicle.position.copy()]
@@ -156,12 +158,12 @@ def run_episode(scenario: str, core: str, seed: int, max_steps: int = 1000) -> E
     return EpisodeTrace(outcome or "unfinished", steps, np.array(positions), np.array(observations), partner)
 
 
-def compare_seed(scenario: str, seed: int) -> Comparison:
+def compare_seed(scenario: str, seed: int, density: float = 1.0) -> Comparison:
     """Play one seed on both cores and compare."""
     start = time.perf_counter()
-    stock = run_episode(scenario, "stock", seed)
+    stock = run_episode(scenario, "stock", seed, density=density)
     middle = time.perf_counter()
-    fast = run_episode(scenario, "fast", seed)
+    fast = run_episode(scenario, "fast", seed, density=density)
     end = time.perf_counter()
     same_length = stock.ego_positions.shape == fast.ego_positions.shape
     steps = min(len(stock.ego_positions), len(fast.ego_positions))
@@ -184,7 +186,7 @@ def episode_seeds(episodes: int, base_seed: int = 0) -> list[int]:
 
 
 def compare_scenario(scenario: str, episodes: int, workers: int = 1, base_seed: int = 0,
-                     progress: bool = True) -> ScenarioReport:
+                     progress: bool = True, density: float = 1.0) -> ScenarioReport:
     """Compare ``episodes`` seeds of one scenario, in ``workers`` fresh processes."""
     from tqdm import tqdm
 
@@ -193,7 +195,7 @@ def compare_scenario(scenario: str, episodes: int, workers: int = 1, base_seed: 
     # Fresh processes even for one worker: see the module docstring (class-level traffic settings).
     context = multiprocessing.get_context("spawn")
     with context.Pool(max(1, workers)) as pool:
-        results = pool.imap(_compare_task, [(scenario, seed) for seed in seeds], chunksize=4)
+        results = pool.imap(_compare_task, [(scenario, seed, density) for seed in seeds], chunksize=4)
         for comparison in tqdm(results, total=len(seeds), desc=f"equivalence {scenario}",
                                disable=not progress, file=sys.stderr):
             report.comparisons.append(comparison)
@@ -242,6 +244,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, default=1,
                         help="worker processes; 2 uses both CPU cores of this machine (default 1)")
     parser.add_argument("--seed", type=int, default=0, help="base seed the episode seeds derive from (default 0)")
+    parser.add_argument("--density", type=float, default=1.0,
+                        help="traffic density relative to highway-env's defaults, as the sim node's "
+                             "density parameter (default 1.0)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -253,7 +258,8 @@ def run(args: argparse.Namespace) -> int:
     scenarios = SCENARIOS if args.scenario == "both" else (args.scenario,)
     passed = True
     for scenario in scenarios:
-        report = compare_scenario(scenario, args.episodes, args.workers, args.seed, progress=not args.quiet)
+        report = compare_scenario(scenario, args.episodes, args.workers, args.seed, progress=not args.quiet,
+                                  density=args.density)
         print(report.summary(), flush=True)
         passed &= report.equivalent_fraction >= GOAL_FRACTION
     return 0 if passed else 1

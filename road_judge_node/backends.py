@@ -1,0 +1,72 @@
+"""The judge's two ways to decide a collision, behind one interface.
+
+``vit``: the Vision Transformer trained on labelled BEV collision frames (what a deployed car has).
+``rules``: the rule-based assignment over the Traffic Regulation Knowledge Graph, from the
+collision event's ground-truth facts (what labelled the ViT's training data).
+
+A backend's ``judge(collision, frame)`` returns the verdict fields of the road/verdict schema that
+depend on the backend; the node adds ids, latency and publishes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+RATIO = {"primary": 1.0, "shared": 0.5, "secondary": 0.0}
+DEFAULT_MODEL_DIR = Path(__file__).resolve().parents[1] / "ros_ws" / "models"
+
+
+class BackendError(RuntimeError):
+    """Start-up cannot continue (missing model, unreachable knowledge graph): the message says why."""
+
+
+class VitBackend:
+    name = "vit"
+    needs_frame = True
+
+    def __init__(self, model_paths: dict[str, str], device: str = "cpu"):
+        from road_judge_node.classifier import LiabilityClassifier, ModelFileError
+
+        self.classifiers = {}
+        for scenario, path in model_paths.items():
+            try:
+                self.classifiers[scenario] = LiabilityClassifier.load(path, device=device)
+            except ModelFileError as exc:
+                raise BackendError(str(exc)) from exc
+
+    def judge(self, collision: dict, frame: np.ndarray) -> dict:
+        classifier = self.classifiers.get(collision["scenario"])
+        if classifier is None:
+            raise ValueError(f"no ViT model loaded for scenario {collision['scenario']!r}")
+        liability_class, probabilities = classifier.predict(frame)
+        return {"liability_class": liability_class, "liability_ratio": RATIO[liability_class],
+                "probabilities": {k: float(v) for k, v in probabilities.items()}}
+
+
+class RulesBackend:
+    name = "rules"
+    needs_frame = False
+
+    def __init__(self, kg_uri: str | None = None):
+        try:
+            from kg.judge import RuleJudge
+        except ImportError as exc:
+            raise BackendError(f"the rule backend needs the knowledge graph package: {exc}") from exc
+        try:
+            self.judge_impl = RuleJudge.connect(kg_uri)
+        except Exception as exc:  # the KG store raises its own connection errors
+            raise BackendError(f"cannot reach the knowledge graph ({kg_uri or 'embedded FalkorDB'}): {exc}") from exc
+
+    def judge(self, collision: dict, frame: np.ndarray | None) -> dict:
+        return self.judge_impl.judge(collision).verdict_fields()
+
+    def close(self) -> None:
+        close = getattr(self.judge_impl, "close", None)
+        if close:
+            close()
+
+
+def default_model_path(scenario: str) -> str:
+    return str(DEFAULT_MODEL_DIR / f"judge_{scenario}.pt")

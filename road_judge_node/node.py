@@ -1,0 +1,132 @@
+"""``road_judge_node``: publishes a liability verdict for every collision event.
+
+On each ``road/sim/collision`` it takes the BEV frame the event names (``bev_stamp``; topics are
+independent streams, so the frame may arrive just after the event and is waited for up to
+``frame_wait_s``), runs the backend, and publishes ``road/judge/liability`` (Float32 ratio) and
+``road/judge/verdict`` (JSON). A frame of the wrong size or encoding, a missing frame or a backend
+failure gives an error verdict naming the problem; the node stays up. A missing or corrupt model
+file stops start-up with a message naming the file.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import OrderedDict
+
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rclpy.node import Node
+from sensor_msgs.msg import Image
+from std_msgs.msg import Float32
+
+from msgs_json import topics
+from road.ros_support import MessageGate, image_array, qos, stamp_key
+from road_judge_node.backends import BackendError, RulesBackend, VitBackend, default_model_path
+
+FRAMES_KEPT = 16
+"""BEV frames remembered for late collision events (the sim publishes one per policy step)."""
+
+
+class JudgeNode(Node):
+    def __init__(self, node_name: str = "road_judge", **kwargs):
+        super().__init__(node_name, **kwargs)
+        read_only = dict(read_only=True)
+        backend = self.declare_parameter("backend", "vit", ParameterDescriptor(
+            description="vit (the ViT on the BEV frame) or rules (the knowledge graph on the event's facts)", **read_only)).value
+        model_paths = {
+            scenario: self.declare_parameter(f"model_{scenario}", default_model_path(scenario), ParameterDescriptor(
+                description=f"ViT checkpoint for the {scenario} scenario", **read_only)).value
+            for scenario in ("intersection", "roundabout")
+        }
+        scenarios = self.declare_parameter("scenarios", ["intersection", "roundabout"], ParameterDescriptor(
+            description="scenarios to load ViT models for", **read_only)).value
+        device = self.declare_parameter("device", "cpu", ParameterDescriptor(description="torch device of the ViT", **read_only)).value
+        kg_uri = self.declare_parameter("kg_uri", "", ParameterDescriptor(
+            description="rules backend: bolt:// URI of a Neo4j/FalkorDB server ('' = start the embedded FalkorDB)", **read_only)).value
+        self.frame_wait_s = self.declare_parameter("frame_wait_s", 1.0, ParameterDescriptor(
+            description="how long a collision waits for its BEV frame before an error verdict [s]",
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=10.0, step=0.0)])).value
+        if backend == "vit":
+            self.backend = VitBackend({s: model_paths[s] for s in scenarios}, device=device)
+        elif backend == "rules":
+            self.backend = RulesBackend(kg_uri or None)
+        else:
+            raise BackendError(f"backend must be 'vit' or 'rules', got {backend!r}")
+        self.gate = MessageGate(self)
+        self.verdict_pub = self.gate.publisher(topics.VERDICT)
+        self.liability_pub = self.gate.publisher(topics.LIABILITY)
+        self.frames: OrderedDict = OrderedDict()
+        self.pending: list[tuple[float, dict]] = []
+        self.verdicts = 0
+        self.errors = 0
+        self.create_subscription(Image, topics.BEV.name, self.on_frame, qos(topics.BEV))
+        self.gate.subscribe(topics.COLLISION, self.on_collision)
+        self.create_timer(0.02, self._expire_pending)
+        self.get_logger().info(f"judge ready: backend {backend}")
+
+    def on_frame(self, msg: Image) -> None:
+        self.frames[stamp_key(msg.header.stamp)] = msg
+        while len(self.frames) > FRAMES_KEPT:
+            self.frames.popitem(last=False)
+        if self.pending:
+            self._judge_ready()
+
+    def on_collision(self, collision: dict) -> None:
+        self.pending.append((time.perf_counter(), collision))
+        self._judge_ready()
+
+    def _judge_ready(self) -> None:
+        waiting = []
+        for received, collision in self.pending:
+            frame = self.frames.get(stamp_key(collision["bev_stamp"]))
+            if frame is None and self.backend.needs_frame:
+                waiting.append((received, collision))
+            else:
+                self._judge(received, collision, frame)
+        self.pending = waiting
+
+    def _expire_pending(self) -> None:
+        now = time.perf_counter()
+        still = []
+        for received, collision in self.pending:
+            if now - received > self.frame_wait_s:
+                stamp = collision["bev_stamp"]
+                self._publish_error(received, collision,
+                                    f"no BEV frame with stamp {stamp['sec']}.{stamp['nanosec']:09d} arrived within {self.frame_wait_s}s")
+            else:
+                still.append((received, collision))
+        self.pending = still
+
+    def _judge(self, received: float, collision: dict, frame_msg) -> None:
+        try:
+            frame = None if frame_msg is None else image_array(frame_msg)
+            fields = self.backend.judge(collision, frame)
+        except Exception as exc:  # a bad frame or a backend failure must not take the judge down
+            exc = f"{type(exc).__name__}: {exc}" if not isinstance(exc, ValueError) else exc
+            self._publish_error(received, collision, str(exc))
+            return
+        verdict = self._verdict(received, collision, fields)
+        self.gate.publish(self.verdict_pub, topics.VERDICT, verdict)
+        self.liability_pub.publish(Float32(data=float(verdict["liability_ratio"])))
+        self.verdicts += 1
+
+    def _verdict(self, received: float, collision: dict, fields: dict) -> dict:
+        return {
+            "collision_id": collision["collision_id"], "scenario": collision["scenario"],
+            "episode": collision["episode"], "step": collision["step"], "backend": self.backend.name,
+            "probabilities": None, "score": None, "grade": None, "standards": [], "articles": [],
+            **fields,
+            "latency_ms": (time.perf_counter() - received) * 1000.0, "error": None,
+        }
+
+    def _publish_error(self, received: float, collision: dict, reason: str) -> None:
+        self.errors += 1
+        self.get_logger().error(f"no verdict for {collision['collision_id']}: {reason}")
+        verdict = self._verdict(received, collision, {"liability_class": None, "liability_ratio": None})
+        verdict["error"] = reason
+        self.gate.publish(self.verdict_pub, topics.VERDICT, verdict)
+
+    def destroy_node(self):
+        close = getattr(getattr(self, "backend", None), "close", None)
+        if close:
+            close()
+        return super().destroy_node()

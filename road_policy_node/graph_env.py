@@ -1,0 +1,319 @@
+"""The learner's side of the graph: gymnasium and SB3 vector environments over ROAD's topics.
+
+Each simulator namespace is reached through a :class:`SimLink` (one small node in that namespace).
+A step sends one action and completes when the simulator's observation for the next step has
+arrived and, if the ego crashed, the judge's verdict on that collision. If no verdict arrives within
+``verdict_timeout_s`` the step closes with a fallback — the rule backend on the collision event, or
+the baseline penalty — which is logged and counted (``SimLink.fallbacks``).
+
+:class:`GraphDriveEnv` is a ``gymnasium.Env`` over one namespace (it passes SB3's ``check_env``);
+:class:`GraphVecEnv` drives several namespaces at once (actions are sent to all simulators before
+waiting, so simulator processes run side by side) as an SB3 ``VecEnv``.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+from msgs_json import topics
+from road.ros_support import MessageGate
+from road_policy_node.reward import RewardConfig, reward_terms
+from road_sim_node.session import SimConfig, make_env
+
+FALLBACKS = ("rules", "baseline")
+
+
+@functools.cache
+def scenario_spaces(scenario: str) -> tuple[gym.spaces.Box, gym.spaces.Discrete]:
+    """Observation and action spaces of a scenario, read off the simulator's own environment."""
+    env = make_env(SimConfig(scenario=scenario))
+    size = int(np.prod(env.observation_space.shape))
+    # Flat: SB3's MLP policies expect a vector (check_env warns about a 2-D table).
+    observation_space = gym.spaces.Box(low=-np.inf, high=np.inf, shape=(size,), dtype=np.float32)
+    return observation_space, gym.spaces.Discrete(int(env.action_space.n))
+
+
+def flat_observation(observation: dict) -> np.ndarray:
+    """The policy's input: the road/observation Kinematics table as one float32 vector."""
+    return np.asarray(observation["observation"], dtype=np.float32).reshape(-1)
+
+
+class StepTimeout(TimeoutError):
+    pass
+
+
+class SimLink:
+    """Lock-step conversation with one simulator namespace, plus the judge's verdicts there."""
+
+    render_mode = None  # SB3's VecEnv asks every sub-environment; frames go to the judge, not to a screen
+
+    def __init__(self, context, namespace: str, reward: RewardConfig, verdict_timeout_s: float, fallback: str,
+                 rule_judge=None, name: str = "road_policy"):
+        import rclpy
+
+        if fallback not in FALLBACKS:
+            raise ValueError(f"fallback must be one of {FALLBACKS}, got {fallback!r}")
+        self.node = rclpy.create_node(name, namespace=namespace or None, context=context)
+        self.namespace = namespace or "/"
+        self.reward = reward
+        self.verdict_timeout_s = verdict_timeout_s
+        self.fallback = fallback
+        self.rule_judge = rule_judge
+        self.gate = MessageGate(self.node)
+        self.action_pub = self.gate.publisher(topics.ACTION)
+        self.gate.subscribe(topics.OBSERVATION, self._on_observation)
+        self.gate.subscribe(topics.VERDICT, self._on_verdict)
+        self.gate.subscribe(topics.COLLISION, self._on_collision)
+        self.episode = -1
+        self.expected: tuple[int, int] | None = None
+        self.observation: dict | None = None
+        self.verdicts: dict[str, dict] = {}
+        self.collisions: dict[str, dict] = {}
+        self.crash_seen_at: float | None = None
+        self.fallbacks = 0
+        self.crash_verdicts: list[dict] = []
+
+    # --- subscriptions -------------------------------------------------------------------
+    def _on_observation(self, observation: dict) -> None:
+        if self.expected == (observation["episode"], observation["step"]):
+            self.observation = observation
+
+    def _on_verdict(self, verdict: dict) -> None:
+        self.verdicts[verdict["collision_id"]] = verdict
+
+    def _on_collision(self, collision: dict) -> None:
+        self.collisions[collision["collision_id"]] = collision
+
+    # --- commands ------------------------------------------------------------------------
+    def connected(self) -> bool:
+        return self.action_pub.get_subscription_count() > 0
+
+    def send_reset(self, seed: int | None = None) -> None:
+        self.episode += 1
+        self._expect(self.episode, 0)
+        self.gate.publish(self.action_pub, topics.ACTION, {"command": "reset", "episode": self.episode, "step": 0, "seed": seed})
+
+    def send_step(self, action: int) -> None:
+        step = self.observation["step"]
+        self._expect(self.episode, step + 1)
+        self.gate.publish(self.action_pub, topics.ACTION, {"command": "step", "episode": self.episode, "step": step, "action": int(action)})
+
+    def _expect(self, episode: int, step: int) -> None:
+        self.expected = (episode, step)
+        self.observation = None
+        self.crash_seen_at = None
+        self.verdicts.clear()
+        self.collisions.clear()
+
+    # --- completion ----------------------------------------------------------------------
+    def ready(self) -> bool:
+        observation = self.observation
+        if observation is None:
+            return False
+        if observation["outcome"] != "crash" or self.reward.mode == "baseline":
+            return True
+        collision_id = observation["collision_id"]
+        if collision_id is None or collision_id in self.verdicts:
+            return True
+        if self.crash_seen_at is None:
+            self.crash_seen_at = time.monotonic()
+        return time.monotonic() - self.crash_seen_at > self.verdict_timeout_s
+
+    def result(self) -> tuple[np.ndarray, float, bool, bool, dict]:
+        observation = self.observation
+        outcome = observation["outcome"]
+        # Not "episode": SB3 reserves that key for Monitor statistics.
+        info = {"outcome": outcome, "sim_episode": observation["episode"], "sim_step": observation["step"],
+                "collision_id": observation["collision_id"]}
+        ratio = None
+        if outcome == "crash":
+            ratio, info["verdict"], info["verdict_source"] = self._crash_liability(observation["collision_id"])
+        terms = reward_terms(observation["reward_terms"], outcome, ratio, self.reward)
+        info["reward_terms"] = terms
+        return flat_observation(observation), float(terms["total"]), bool(observation["terminated"]), bool(observation["truncated"]), info
+
+    def _crash_liability(self, collision_id: str | None) -> tuple[float | None, dict | None, str]:
+        verdict = self.verdicts.get(collision_id) if collision_id else None
+        if verdict is not None and verdict["error"] is None:
+            self.crash_verdicts.append(verdict)
+            return verdict["liability_ratio"], verdict, "judge"
+        if self.reward.mode == "baseline":
+            return None, verdict, "baseline"
+        self.fallbacks += 1
+        reason = verdict["error"] if verdict else f"no verdict within {self.verdict_timeout_s}s"
+        collision = self.collisions.get(collision_id) if collision_id else None
+        if self.fallback == "rules" and self.rule_judge is not None and collision is not None:
+            fields = self.rule_judge.judge(collision).verdict_fields()
+            self.node.get_logger().warning(f"{collision_id}: {reason}; using the rule backend "
+                                           f"({fields['liability_class']}); fallbacks so far: {self.fallbacks}")
+            return fields["liability_ratio"], {"backend": "rules", **fields}, "rules-fallback"
+        self.node.get_logger().warning(f"{collision_id}: {reason}; using the baseline penalty "
+                                       f"(ratio 1); fallbacks so far: {self.fallbacks}")
+        return 1.0, None, "baseline-fallback"
+
+    def close(self) -> None:
+        self.node.destroy_node()
+
+
+class _Graph:
+    """One rclpy Context and executor shared by the links of an environment (and any extra nodes)."""
+
+    def __init__(self, context=None, extra_nodes=()):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.signals import SignalHandlerOptions
+
+        self.rclpy = rclpy
+        self.owns_context = context is None
+        if context is None:
+            context = rclpy.Context()
+            rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+        self.context = context
+        self.executor = SingleThreadedExecutor(context=context)
+        for node in extra_nodes:
+            self.executor.add_node(node)
+
+    def add(self, node) -> None:
+        self.executor.add_node(node)
+
+    def spin_until(self, condition, timeout_s: float, what: str) -> None:
+        deadline = time.monotonic() + timeout_s
+        while not condition():
+            self.executor.spin_once(timeout_sec=0.01)
+            if time.monotonic() > deadline:
+                raise StepTimeout(f"{what} did not complete within {timeout_s:.0f}s (is the simulator running?)")
+
+    def close(self) -> None:
+        self.executor.shutdown(timeout_sec=1.0)
+        if self.owns_context:
+            self.rclpy.try_shutdown(context=self.context)
+
+
+def _rule_judge_or_none(fallback: str):
+    if fallback != "rules":
+        return None
+    try:
+        from kg.judge import RuleJudge
+    except ImportError:
+        return None
+    return RuleJudge.in_memory()
+
+
+class GraphDriveEnv(gym.Env):
+    """One simulator namespace as a gymnasium environment."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, scenario: str, namespace: str = "", reward: RewardConfig | None = None,
+                 verdict_timeout_s: float = 2.0, fallback: str = "rules", step_timeout_s: float = 60.0,
+                 context=None, extra_nodes=()):
+        super().__init__()
+        self.observation_space, self.action_space = scenario_spaces(scenario)
+        self.graph = _Graph(context, extra_nodes)
+        self.link = SimLink(self.graph.context, namespace, reward or RewardConfig(), verdict_timeout_s, fallback,
+                            _rule_judge_or_none(fallback))
+        self.graph.add(self.link.node)
+        self.step_timeout_s = step_timeout_s
+        self.graph.spin_until(self.link.connected, step_timeout_s, f"discovery of the simulator in {self.link.namespace}")
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        self.link.send_reset(seed)
+        self.graph.spin_until(self.link.ready, self.step_timeout_s, f"reset of {self.link.namespace}")
+        observation, _, _, _, info = self.link.result()
+        return observation, info
+
+    def step(self, action):
+        self.link.send_step(int(action))
+        self.graph.spin_until(self.link.ready, self.step_timeout_s, f"step of {self.link.namespace}")
+        return self.link.result()
+
+    def close(self) -> None:
+        self.link.close()
+        self.graph.close()
+
+
+class GraphVecEnv(VecEnv):
+    """Several simulator namespaces feeding one learner; steps run side by side."""
+
+    def __init__(self, scenario: str, namespaces: list[str], reward: RewardConfig | None = None,
+                 verdict_timeout_s: float = 2.0, fallback: str = "rules", step_timeout_s: float = 60.0,
+                 context=None, extra_nodes=()):
+        observation_space, action_space = scenario_spaces(scenario)
+        super().__init__(len(namespaces), observation_space, action_space)
+        self.graph = _Graph(context, extra_nodes)
+        rule_judge = _rule_judge_or_none(fallback)
+        self.links = [SimLink(self.graph.context, ns, reward or RewardConfig(), verdict_timeout_s, fallback, rule_judge)
+                      for ns in namespaces]
+        for link in self.links:
+            self.graph.add(link.node)
+        self.step_timeout_s = step_timeout_s
+        self.graph.spin_until(lambda: all(link.connected() for link in self.links), step_timeout_s,
+                              f"discovery of the simulators in {namespaces}")
+        self._actions = None
+
+    def _wait(self, links, what: str) -> None:
+        self.graph.spin_until(lambda: all(link.ready() for link in links), self.step_timeout_s, what)
+
+    def reset(self):
+        for index, link in enumerate(self.links):
+            link.send_reset(self._seeds[index])
+        self._wait(self.links, "reset")
+        self._reset_seeds()
+        observations = []
+        for index, link in enumerate(self.links):
+            observation, _, _, _, info = link.result()
+            observations.append(observation)
+            self.reset_infos[index] = info
+        return np.stack(observations)
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = actions
+        for link, action in zip(self.links, actions):
+            link.send_step(int(action))
+
+    def step_wait(self):
+        self._wait(self.links, "step")
+        observations, rewards, dones, infos = [], [], [], []
+        finished = []
+        for link in self.links:
+            observation, reward, terminated, truncated, info = link.result()
+            info["TimeLimit.truncated"] = truncated and not terminated
+            if terminated or truncated:
+                info["terminal_observation"] = observation
+                finished.append(link)
+            observations.append(observation)
+            rewards.append(reward)
+            dones.append(terminated or truncated)
+            infos.append(info)
+        for link in finished:
+            link.send_reset()
+        if finished:
+            self._wait(finished, "reset")
+            for index, link in enumerate(self.links):
+                if link in finished:
+                    observations[index], _, _, _, self.reset_infos[index] = link.result()
+        return np.stack(observations), np.array(rewards, dtype=np.float32), np.array(dones), infos
+
+    def close(self) -> None:
+        for link in self.links:
+            link.close()
+        self.graph.close()
+
+    def get_attr(self, attr_name, indices=None):
+        return [getattr(self.links[i], attr_name) for i in self._get_indices(indices)]
+
+    def set_attr(self, attr_name, value, indices=None) -> None:
+        for i in self._get_indices(indices):
+            setattr(self.links[i], attr_name, value)
+
+    def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
+        return [getattr(self.links[i], method_name)(*method_args, **method_kwargs) for i in self._get_indices(indices)]
+
+    def env_is_wrapped(self, wrapper_class, indices=None):
+        return [False for _ in self._get_indices(indices)]

@@ -1,0 +1,87 @@
+"""Saving and loading driving policies without pickles.
+
+SB3's ``.zip`` stores spaces and schedules with cloudpickle, which runs code on load. A shipped or
+evaluated policy is therefore a plain ``torch.save`` of the policy's state_dict plus plain-type
+metadata (scenario, network sizes, how it was made), loaded with ``weights_only=True`` and rebuilt
+from the scenario's spaces.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import torch
+
+FORMAT = "road-policy/1"
+
+
+class PolicyFileError(RuntimeError):
+    pass
+
+
+def atomic_torch_save(obj, path: Path) -> None:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    os.close(fd)
+    try:
+        torch.save(obj, tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def save_policy(model, path: Path, metadata: dict) -> str:
+    """Write ``model.policy``'s weights and ``metadata``; returns the file's sha256."""
+    state = {k: v.detach().cpu() for k, v in model.policy.state_dict().items()}
+    net_arch = model.policy.net_arch
+    atomic_torch_save({"format": FORMAT, "state_dict": state,
+                       "metadata": {**metadata, "net_arch": dict(net_arch) if isinstance(net_arch, dict) else list(net_arch)}},
+                      path)
+    return sha256(path)
+
+
+def sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+class LoadedPolicy:
+    """A deterministic (by default) driving policy: observation array -> action index."""
+
+    def __init__(self, policy, metadata: dict):
+        self.policy = policy
+        self.metadata = metadata
+
+    def act(self, observation: np.ndarray, deterministic: bool = True) -> int:
+        action, _ = self.policy.predict(np.asarray(observation, dtype=np.float32), deterministic=deterministic)
+        return int(action)
+
+
+def load_policy(path: str | Path) -> LoadedPolicy:
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    from road_policy_node.graph_env import scenario_spaces
+
+    path = Path(path)
+    if not path.is_file():
+        raise PolicyFileError(f"policy file {path} does not exist")
+    try:
+        saved = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:
+        raise PolicyFileError(f"policy file {path} is not a readable torch file: {exc}") from exc
+    if not isinstance(saved, dict) or saved.get("format") != FORMAT:
+        raise PolicyFileError(f"policy file {path} is not a {FORMAT} file")
+    metadata = saved["metadata"]
+    observation_space, action_space = scenario_spaces(metadata["scenario"])
+    policy = ActorCriticPolicy(observation_space, action_space, lr_schedule=lambda _: 0.0, net_arch=metadata["net_arch"])
+    try:
+        policy.load_state_dict(saved["state_dict"])
+    except RuntimeError as exc:
+        raise PolicyFileError(f"policy file {path} does not fit the {metadata['scenario']} policy: {exc}") from exc
+    policy.set_training_mode(False)
+    return LoadedPolicy(policy, metadata)

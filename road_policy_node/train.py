@@ -1,0 +1,269 @@
+"""``road policy train``: PPO through the node graph, resumable.
+
+The learner runs in this process with one judge node per simulator namespace (ViT by default, or
+the rule backend); each simulator runs in its own process, so several of them step side by side
+while the learner waits. Every ``checkpoint_every`` steps the model, its optimizer and the step
+count are written atomically; a killed run restarted with the same ``--out`` resumes from the last
+checkpoint (at most one interval lost) and the episode log is cut back to that point, so no episode
+is counted twice.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import sys
+import time
+from contextlib import ExitStack
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+from road_policy_node.reward import RewardConfig
+
+EPISODE_FIELDS = ["timesteps", "env", "episode", "steps", "outcome", "return", "liability_class", "verdict_source"]
+
+
+@dataclass
+class TrainConfig:
+    """A training run; defaults follow the paper's Table 3 where it has a value."""
+
+    scenario: str = "intersection"
+    """intersection | roundabout."""
+    reward: str = "road"
+    """road (liability-scaled crash penalty) | baseline (uniform crash penalty)."""
+    total_steps: int = 20_000
+    """Environment steps to train for, across all simulators."""
+    seed: int = 0
+    """Seed of the learner; simulator i uses seed * 100 + i."""
+    sims: int = 2
+    """Simulator processes feeding the learner (vector env size)."""
+    backend: str = "auto"
+    """Judge backend: vit | rules | auto (vit when the shipped checkpoints exist, else rules)."""
+    core: str = "stock"
+    """Simulation core of the simulator nodes (stock | fast)."""
+    n_steps: int = 4096
+    """Rollout length per update, across all simulators (Table 3)."""
+    learning_rate: float = 3e-4
+    """Adam learning rate (Table 3)."""
+    batch_size: int = 64
+    """Minibatch size."""
+    n_epochs: int = 10
+    """PPO epochs per update."""
+    gamma: float = 0.99
+    """Discount."""
+    net_arch: list = field(default_factory=lambda: [64, 64])
+    """Hidden layers of the policy and value networks."""
+    checkpoint_every: int = 10_000
+    """Steps between checkpoints (Table 3)."""
+    verdict_timeout_s: float = 2.0
+    """How long a crash step waits for the judge before falling back to the rules."""
+    density: float = 1.0
+    """Traffic density of the simulators."""
+
+
+def _domain_env() -> dict:
+    env = os.environ.copy()
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    return env
+
+
+class SimulatorProcesses:
+    """``count`` sim nodes, each in its own process and namespace; stopped on exit."""
+
+    def __init__(self, config: TrainConfig, run_name: str, count: int, extra_params: dict | None = None):
+        from road.graph import NodeSpec
+        from road.launch import node_command
+
+        self.namespaces = [f"/{run_name}/sim{i}" for i in range(count)]
+        self.processes = []
+        for index, namespace in enumerate(self.namespaces):
+            params = {"scenario": config.scenario, "seed": config.seed * 100 + index, "core": config.core,
+                      "density": config.density, "run_id": f"{run_name}.sim{index}", **(extra_params or {})}
+            spec = NodeSpec("sim", "road_sim", namespace, params)
+            self.processes.append(subprocess.Popen(node_command(spec), env=_domain_env(),
+                                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True))
+
+    def check(self) -> None:
+        for namespace, proc in zip(self.namespaces, self.processes):
+            if proc.poll() is not None:
+                raise RuntimeError(f"simulator {namespace} exited with code {proc.returncode}: {proc.stderr.read()[-1500:]}")
+
+    def close(self) -> None:
+        for proc in self.processes:
+            if proc.poll() is None:
+                proc.terminate()
+        for proc in self.processes:
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def resolve_backend(backend: str, scenario: str) -> str:
+    from road_judge_node.backends import default_model_path
+
+    if backend == "auto":
+        return "vit" if Path(default_model_path(scenario)).is_file() else "rules"
+    return backend
+
+
+def build_graph_env(config: TrainConfig, namespaces: list[str], stack: ExitStack, reward_mode: str):
+    """The vector env over ``namespaces`` with in-process judge nodes (one per namespace)."""
+    import rclpy
+    from rclpy.parameter import Parameter
+    from rclpy.signals import SignalHandlerOptions
+
+    from road_judge_node.node import JudgeNode
+    from road_policy_node.graph_env import GraphVecEnv
+
+    context = rclpy.Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    stack.callback(rclpy.try_shutdown, context=context)
+    backend = resolve_backend(config.backend, config.scenario)
+    judges = []
+    for namespace in namespaces:
+        judge = JudgeNode("road_judge", namespace=namespace, context=context, parameter_overrides=[
+            Parameter("backend", value=backend), Parameter("scenarios", value=[config.scenario])])
+        stack.callback(judge.destroy_node)
+        judges.append(judge)
+    env = GraphVecEnv(config.scenario, namespaces, RewardConfig(mode=reward_mode),
+                      verdict_timeout_s=config.verdict_timeout_s, context=context, extra_nodes=judges)
+    stack.callback(env.close)
+    return env, backend
+
+
+def _write_json_atomic(path: Path, data: dict) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2))
+    os.replace(tmp, path)
+
+
+def _truncate_episode_log(path: Path, timesteps: int) -> None:
+    """Drop episodes logged after the checkpoint we resume from (they will be run again)."""
+    if not path.exists():
+        return
+    with path.open() as handle:
+        rows = [row for row in csv.DictReader(handle) if int(row["timesteps"]) <= timesteps]
+    tmp = path.with_suffix(".tmp")
+    with tmp.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=EPISODE_FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
+    os.replace(tmp, path)
+
+
+def make_callbacks(out: Path, config: TrainConfig, start_timesteps: int):
+    from stable_baselines3.common.callbacks import BaseCallback
+    from tqdm import tqdm
+
+    class TrainingProgress(BaseCallback):
+        """Progress bar, episode log and atomic checkpoints."""
+
+        def __init__(self):
+            super().__init__()
+            self.bar = None
+            self.returns = None
+            self.next_checkpoint = (start_timesteps // config.checkpoint_every + 1) * config.checkpoint_every
+            self.log_path = out / "episodes.csv"
+
+        def _on_training_start(self) -> None:
+            self.bar = tqdm(total=config.total_steps, initial=self.model.num_timesteps, unit="step",
+                            desc=f"PPO {config.scenario}/{config.reward}/seed{config.seed}", dynamic_ncols=True)
+            self.returns = [0.0] * self.training_env.num_envs
+            new = not self.log_path.exists()
+            self.log = self.log_path.open("a", newline="")
+            self.writer = csv.DictWriter(self.log, fieldnames=EPISODE_FIELDS)
+            if new:
+                self.writer.writeheader()
+
+        def _on_step(self) -> bool:
+            self.bar.update(self.training_env.num_envs)
+            for index, (reward, done, info) in enumerate(zip(self.locals["rewards"], self.locals["dones"], self.locals["infos"])):
+                self.returns[index] += float(reward)
+                if done:
+                    verdict = info.get("verdict") or {}
+                    self.writer.writerow({
+                        "timesteps": self.model.num_timesteps, "env": index, "episode": info["sim_episode"],
+                        "steps": info["sim_step"], "outcome": info["outcome"], "return": round(self.returns[index], 4),
+                        "liability_class": verdict.get("liability_class") or "", "verdict_source": info.get("verdict_source", ""),
+                    })
+                    self.returns[index] = 0.0
+            self.log.flush()
+            if self.model.num_timesteps >= self.next_checkpoint:
+                self.save_checkpoint()
+                self.next_checkpoint += config.checkpoint_every
+            return True
+
+        def save_checkpoint(self) -> None:
+            tmp = out / "checkpoint.tmp.zip"
+            self.model.save(tmp)
+            os.replace(tmp, out / "checkpoint.zip")
+            _write_json_atomic(out / "checkpoint.json", {"num_timesteps": self.model.num_timesteps,
+                                                          "saved_at": time.strftime("%Y-%m-%dT%H:%M:%S")})
+
+        def _on_training_end(self) -> None:
+            self.bar.close()
+            self.log.close()
+
+    return TrainingProgress()
+
+
+def train(config: TrainConfig, out: Path, command: str = "") -> Path:
+    """Train (or resume) into ``out``; returns the path of the final policy file."""
+    import torch
+    from stable_baselines3 import PPO
+
+    from road_policy_node.policy_io import save_policy
+
+    if config.reward not in ("road", "baseline"):
+        raise ValueError(f"reward must be road or baseline, got {config.reward!r}")
+    if config.n_steps % config.sims:
+        raise ValueError(f"n_steps {config.n_steps} must be divisible by sims {config.sims}")
+    out.mkdir(parents=True, exist_ok=True)
+    state_path = out / "checkpoint.json"
+    config_path = out / "config.json"
+    if config_path.exists() and json.loads(config_path.read_text()) != asdict(config) and state_path.exists():
+        previous = json.loads(config_path.read_text())
+        changed = {k: (previous.get(k), v) for k, v in asdict(config).items() if previous.get(k) != v and k != "total_steps"}
+        if changed:
+            raise ValueError(f"{out} holds a run with a different configuration {changed}; use another --out")
+    _write_json_atomic(config_path, asdict(config))
+    torch.set_num_threads(1)  # the simulators need the other core
+    run_name = f"train_{config.scenario}_{config.reward}_s{config.seed}_{os.getpid()}"
+    with ExitStack() as stack:
+        sims = stack.enter_context(SimulatorProcesses(config, run_name, config.sims))
+        env, backend = build_graph_env(config, sims.namespaces, stack, config.reward)
+        model = PPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
+                    batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, seed=config.seed,
+                    policy_kwargs={"net_arch": list(config.net_arch)}, tensorboard_log=str(out / "tensorboard"),
+                    device="cpu", verbose=0)
+        start = 0
+        if state_path.exists() and (out / "checkpoint.zip").exists():
+            model.set_parameters(str(out / "checkpoint.zip"), device="cpu")  # weights + optimizer, no pickles
+            start = model.num_timesteps = int(json.loads(state_path.read_text())["num_timesteps"])
+            _truncate_episode_log(out / "episodes.csv", start)
+            print(f"[road policy train] resuming {out} from step {start}", file=sys.stderr)
+        remaining = max(0, config.total_steps - start)
+        if remaining:
+            model.learn(total_timesteps=remaining, callback=make_callbacks(out, config, start),
+                        reset_num_timesteps=start == 0, tb_log_name="ppo")
+        fallbacks = sum(link.fallbacks for link in env.links)
+    policy_path = out / "policy.pt"
+    digest = save_policy(model, policy_path, {
+        "scenario": config.scenario, "reward": config.reward, "seed": config.seed,
+        "timesteps": int(model.num_timesteps), "judge_backend": backend, "judge_fallbacks": fallbacks,
+        "command": command,
+    })
+    _write_json_atomic(out / "manifest.json", {"policy": policy_path.name, "sha256": digest, "command": command,
+                                               "config": asdict(config),
+                                               "timesteps": int(model.num_timesteps), "judge_backend": backend,
+                                               "judge_fallbacks": fallbacks})
+    return policy_path

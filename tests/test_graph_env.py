@@ -1,0 +1,83 @@
+"""The learner's environments over live topics: sim node in the same process, one executor."""
+
+import warnings
+
+import numpy as np
+import pytest
+from rclpy.parameter import Parameter
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_checker import check_env
+
+from road_policy_node.graph_env import GraphDriveEnv, GraphVecEnv
+from road_policy_node.policy_io import PolicyFileError, load_policy, save_policy
+from road_policy_node.reward import RewardConfig
+from road_sim_node.node import SimNode
+
+
+def sim_node(context, namespace, scenario="intersection", seed=0):
+    return SimNode("road_sim", namespace=namespace, context=context, parameter_overrides=[
+        Parameter("scenario", value=scenario), Parameter("seed", value=seed), Parameter("image_size", value=64)])
+
+
+def test_graph_env_passes_check_env_without_warnings(ros_context):
+    sim = sim_node(ros_context, "/check")
+    env = GraphDriveEnv("intersection", "/check", RewardConfig(mode="baseline"), context=ros_context, extra_nodes=[sim])
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            check_env(env, warn=True)
+        assert [str(w.message) for w in caught] == []
+    finally:
+        env.close()
+        sim.destroy_node()
+
+
+def test_episode_rewards_are_the_sum_of_audited_terms(ros_context):
+    sim = sim_node(ros_context, "/audit", seed=3)
+    env = GraphDriveEnv("intersection", "/audit", RewardConfig(mode="baseline"), context=ros_context, extra_nodes=[sim])
+    try:
+        observation, _ = env.reset(seed=5)
+        assert observation.shape == env.observation_space.shape
+        done, steps = False, 0
+        while not done:
+            observation, reward, terminated, truncated, info = env.step(2)
+            terms = info["reward_terms"]
+            assert reward == pytest.approx(sum(v for k, v in terms.items() if k != "total"), abs=1e-9)
+            done, steps = terminated or truncated, steps + 1
+        assert info["outcome"] in ("crash", "arrival", "timeout", "off_road")
+        if info["outcome"] == "crash":
+            assert terms["crash"] == -20.0
+        assert sim.session.step_count == steps
+    finally:
+        env.close()
+        sim.destroy_node()
+
+
+def test_tiny_ppo_trains_through_two_simulators_and_the_policy_reloads(ros_context, tmp_path):
+    sims = [sim_node(ros_context, f"/vec{i}", seed=i) for i in range(2)]
+    env = GraphVecEnv("intersection", ["/vec0", "/vec1"], RewardConfig(mode="baseline"), context=ros_context, extra_nodes=sims)
+    try:
+        model = PPO("MlpPolicy", env, n_steps=64, batch_size=32, n_epochs=1, policy_kwargs={"net_arch": [16]},
+                    seed=0, device="cpu")
+        model.learn(total_timesteps=256)
+        assert model.num_timesteps >= 256
+        assert sum(s.session.step_count for s in sims) > 0 and all(s.steps_applied > 0 for s in sims)
+        path = tmp_path / "policy.pt"
+        save_policy(model, path, {"scenario": "intersection", "reward": "baseline"})
+        loaded = load_policy(path)
+        observation = env.reset()[0]
+        expected, _ = model.predict(observation, deterministic=True)
+        assert loaded.act(observation) == int(expected)
+    finally:
+        env.close()
+        for sim in sims:
+            sim.destroy_node()
+
+
+def test_policy_file_errors_name_the_file(tmp_path):
+    with pytest.raises(PolicyFileError, match="does not exist"):
+        load_policy(tmp_path / "missing.pt")
+    corrupt = tmp_path / "corrupt.pt"
+    corrupt.write_bytes(b"not a torch file")
+    with pytest.raises(PolicyFileError, match="corrupt.pt is not a readable torch file"):
+        load_policy(corrupt)

@@ -244,14 +244,14 @@ class GraphVecEnv(VecEnv):
     def __init__(self, scenario: str, namespaces: list[str], reward: RewardConfig | None = None,
                  verdict_timeout_s: float = 2.0, fallback: str = "rules", step_timeout_s: float = 60.0,
                  context=None, extra_nodes=()):
-        observation_space, action_space = scenario_spaces(scenario)
-        super().__init__(len(namespaces), observation_space, action_space)
         self.graph = _Graph(context, extra_nodes)
         rule_judge = _rule_judge_or_none(fallback)
         self.links = [SimLink(self.graph.context, ns, reward or RewardConfig(), verdict_timeout_s, fallback, rule_judge)
                       for ns in namespaces]
         for link in self.links:
             self.graph.add(link.node)
+        observation_space, action_space = scenario_spaces(scenario)
+        super().__init__(len(namespaces), observation_space, action_space)  # reads get_attr: links first
         self.step_timeout_s = step_timeout_s
         self.graph.spin_until(lambda: all(link.connected() for link in self.links), step_timeout_s,
                               f"discovery of the simulators in {namespaces}")

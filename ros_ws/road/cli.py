@@ -153,6 +153,7 @@ def _register_optional(sub, benches) -> None:
     for module_name, function, target in (
         ("kg.cli", "register", sub),
         ("road_sim_node.equivalence", "register", benches),
+        ("road_policy_node.cli", "register", sub),
     ):
         try:
             module = importlib.import_module(module_name)

@@ -1,0 +1,138 @@
+"""``road evaluate``: the paper's Table 6 columns for a policy, measured through the graph.
+
+CR / TO / SU are shares of episodes ending in a crash, a timeout or an arrival (OR: left the road);
+PR / SH / SE are shares of crashes the judge assigned primary / shared / secondary responsibility.
+Each simulator runs its own quota of episodes, so short episodes are not over-represented.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from contextlib import ExitStack
+from dataclasses import dataclass, field
+
+from road_policy_node.scripted import DRIVERS, ScriptedDriver
+
+OUTCOMES = ("crash", "timeout", "arrival", "off_road")
+CLASSES = ("primary", "shared", "secondary")
+
+
+@dataclass
+class EvaluationResult:
+    scenario: str
+    policy: str
+    episodes: int = 0
+    outcomes: dict = field(default_factory=lambda: {o: 0 for o in OUTCOMES})
+    liability: dict = field(default_factory=lambda: {c: 0 for c in CLASSES})
+    unjudged_crashes: int = 0
+    judge_backend: str = ""
+
+    def rates(self) -> dict:
+        episodes = max(self.episodes, 1)
+        judged = max(sum(self.liability.values()), 1)
+        return {
+            "CR": self.outcomes["crash"] / episodes, "TO": self.outcomes["timeout"] / episodes,
+            "SU": self.outcomes["arrival"] / episodes, "OR": self.outcomes["off_road"] / episodes,
+            "PR": self.liability["primary"] / judged, "SH": self.liability["shared"] / judged,
+            "SE": self.liability["secondary"] / judged,
+        }
+
+    def record(self, info: dict) -> None:
+        self.episodes += 1
+        self.outcomes[info["outcome"]] += 1
+        if info["outcome"] == "crash":
+            verdict = info.get("verdict") or {}
+            if verdict.get("liability_class") in CLASSES:
+                self.liability[verdict["liability_class"]] += 1
+            else:
+                self.unjudged_crashes += 1
+
+    def as_dict(self) -> dict:
+        return {"scenario": self.scenario, "policy": self.policy, "episodes": self.episodes, "outcomes": self.outcomes,
+                "liability": self.liability, "unjudged_crashes": self.unjudged_crashes,
+                "judge_backend": self.judge_backend, "rates": self.rates()}
+
+
+def table_row(result: EvaluationResult) -> str:
+    r = result.rates()
+    return (f"| {result.policy} | {result.episodes} | {r['CR']:.1%} | {r['TO']:.1%} | {r['SU']:.1%} | {r['OR']:.1%} | "
+            f"{sum(result.liability.values())} | {r['PR']:.1%} | {r['SH']:.1%} | {r['SE']:.1%} |")
+
+
+TABLE_HEADER = ("| policy | episodes | CR | TO | SU | OR | judged crashes | PR | SH | SE |\n"
+                "|---|---|---|---|---|---|---|---|---|---|")
+
+
+class _Actor:
+    """A saved policy or a scripted driver behind one act(observation payload) call."""
+
+    def __init__(self, policy: str, seed: int):
+        from road_policy_node.graph_env import flat_observation
+        from road_policy_node.policy_io import load_policy
+
+        self.flat = flat_observation
+        if policy.startswith("scripted:"):
+            behaviour = policy.split(":", 1)[1]
+            if behaviour not in DRIVERS:
+                raise ValueError(f"scripted driver must be one of {DRIVERS}, got {behaviour!r}")
+            self.scripted = ScriptedDriver(behaviour, seed)
+            self.loaded = None
+        else:
+            self.scripted = None
+            self.loaded = load_policy(policy)
+
+    def scenario(self) -> str | None:
+        return self.loaded.metadata["scenario"] if self.loaded else None
+
+    def act(self, observation: dict) -> int:
+        if self.scripted:
+            return self.scripted.act(observation)
+        return self.loaded.act(self.flat(observation))
+
+
+def evaluate(policy: str, scenario: str, episodes: int, seed: int = 1000, sims: int = 2, backend: str = "auto",
+             core: str = "stock", progress: bool = True) -> EvaluationResult:
+    """Run ``episodes`` episodes (split over ``sims`` simulators) and count outcomes and verdicts."""
+    from tqdm import tqdm
+
+    from road_policy_node.train import SimulatorProcesses, TrainConfig, build_graph_env
+
+    actor = _Actor(policy, seed)
+    if actor.scenario() not in (None, scenario):
+        raise ValueError(f"policy {policy} was trained on {actor.scenario()}, not {scenario}")
+    sims = max(1, min(sims, episodes))
+    quota = [episodes // sims + (1 if i < episodes % sims else 0) for i in range(sims)]
+    config = TrainConfig(scenario=scenario, seed=seed, sims=sims, backend=backend, core=core)
+    result = EvaluationResult(scenario, policy)
+    with ExitStack() as stack:
+        processes = stack.enter_context(SimulatorProcesses(config, f"eval_{scenario}_{seed}", sims))
+        env, result.judge_backend = build_graph_env(config, processes.namespaces, stack, "road")
+        if actor.scripted:
+            actor.scripted.start_episode()
+        env.reset()
+        done_per_sim = [0] * sims
+        bar = tqdm(total=episodes, desc=f"evaluate {scenario}", unit="episode", disable=not progress, file=sys.stderr)
+        while sum(done_per_sim) < episodes:
+            actions = [actor.act(link.observation) for link in env.links]
+            _, _, dones, infos = env.step(actions)
+            for index, (done, info) in enumerate(zip(dones, infos)):
+                if done and done_per_sim[index] < quota[index]:
+                    done_per_sim[index] += 1
+                    result.record(info)
+                    bar.update(1)
+                if done and actor.scripted:
+                    actor.scripted.start_episode()
+        bar.close()
+    return result
+
+
+def print_result(result: EvaluationResult, as_json: bool) -> None:
+    if as_json:
+        print(json.dumps(result.as_dict(), indent=2))
+        return
+    print(f"scenario {result.scenario}, judge backend {result.judge_backend}")
+    print(TABLE_HEADER)
+    print(table_row(result))
+    if result.unjudged_crashes:
+        print(f"({result.unjudged_crashes} crash(es) got no verdict and are left out of PR/SH/SE)")

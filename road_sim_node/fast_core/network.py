@@ -152,8 +152,14 @@ class FastRoadNetwork(RoadNetwork):
 
 
 def accelerate_network(network: RoadNetwork) -> FastRoadNetwork:
+    """Re-class a stock ``RoadNetwork`` (and its lanes) to the fast core, in place."""
     if type(network) is RoadNetwork:
         network.__class__ = FastRoadNetwork
+    elif not isinstance(network, FastRoadNetwork):
+        raise TypeError(
+            f"fast core: road network of class {type(network).__name__} has no fast twin; "
+            "expected highway_env.road.road.RoadNetwork"
+        )
     network._lane_index = None
     network.lane_index_table  # re-classes the lanes now, before any vehicle looks them up
     return network

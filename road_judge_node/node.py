@@ -42,11 +42,17 @@ class JudgeNode(Node):
         device = self.declare_parameter("device", "cpu", ParameterDescriptor(description="torch device of the ViT", **read_only)).value
         kg_uri = self.declare_parameter("kg_uri", "", ParameterDescriptor(
             description="rules backend: bolt:// URI of a Neo4j/FalkorDB server ('' = start the embedded FalkorDB)", **read_only)).value
+        explain = self.declare_parameter("explain_with_rules", False, ParameterDescriptor(
+            description="vit backend: also run the rules on the event's facts and attach their grade and cited "
+                        "articles as the verdict's explanation (the ViT alone decides the ratio)", **read_only)).value
         self.frame_wait_s = self.declare_parameter("frame_wait_s", 1.0, ParameterDescriptor(
             description="how long a collision waits for its BEV frame before an error verdict [s]",
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=10.0, step=0.0)])).value
+        self.explainer = None
         if backend == "vit":
             self.backend = VitBackend({s: model_paths[s] for s in scenarios}, device=device)
+            if explain:
+                self.explainer = RulesBackend(kg_uri or None)
         elif backend == "rules":
             self.backend = RulesBackend(kg_uri or None)
         else:
@@ -105,6 +111,8 @@ class JudgeNode(Node):
             self._publish_error(received, collision, str(exc))
             return
         verdict = self._verdict(received, collision, fields)
+        if self.explainer is not None:
+            verdict["explanation"] = self._explain(collision)
         self.gate.publish(self.verdict_pub, topics.VERDICT, verdict)
         self.liability_pub.publish(Float32(data=float(verdict["liability_ratio"])))
         self.verdicts += 1
@@ -118,6 +126,14 @@ class JudgeNode(Node):
             "latency_ms": (time.perf_counter() - received) * 1000.0, "error": None,
         }
 
+    def _explain(self, collision: dict) -> dict | None:
+        try:
+            rules = self.explainer.judge(collision, None)
+        except Exception as exc:  # an explanation is optional; the verdict stands without it
+            self.get_logger().warning(f"no rule explanation for {collision['collision_id']}: {exc}")
+            return None
+        return {key: rules[key] for key in ("liability_class", "score", "grade", "standards", "articles")}
+
     def _publish_error(self, received: float, collision: dict, reason: str) -> None:
         self.errors += 1
         self.get_logger().error(f"no verdict for {collision['collision_id']}: {reason}")
@@ -126,7 +142,8 @@ class JudgeNode(Node):
         self.gate.publish(self.verdict_pub, topics.VERDICT, verdict)
 
     def destroy_node(self):
-        close = getattr(getattr(self, "backend", None), "close", None)
-        if close:
-            close()
+        for backend in (getattr(self, "backend", None), getattr(self, "explainer", None)):
+            close = getattr(backend, "close", None)
+            if close:
+                close()
         return super().destroy_node()

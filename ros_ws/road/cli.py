@@ -77,6 +77,12 @@ def cmd_bench_sim(args) -> int:
     return bench_sim(args)
 
 
+def cmd_bench_judge(args) -> int:
+    from road.bench_judge import bench_judge
+
+    return bench_judge(args)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from road.graph import NODE_KINDS
 
@@ -91,6 +97,9 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--episodes", type=int, default=4, help="episodes per scenario (default 4)")
     demo.add_argument("--scenario", choices=["intersection", "roundabout", "both"], default="both")
     demo.add_argument("--seed", type=int, default=7, help="simulator seed (default 7)")
+    demo.add_argument("--driver", choices=["aggressive", "cautious", "random", "mixed"],
+                      help="drive with a scripted driver instead of the shipped policy")
+    demo.add_argument("--out", default="runs/demo", help="where the key-frame strip PNG goes (default runs/demo)")
     demo.set_defaults(func=cmd_demo)
 
     launch = sub.add_parser("launch", help="start the nodes of a graph file (ros_ws/launch/*.yaml)",
@@ -142,6 +151,15 @@ def build_parser() -> argparse.ArgumentParser:
     b_sim.add_argument("--core", choices=["stock", "fast"], default="stock", help="simulation core of all measurements")
     b_sim.add_argument("--seed", type=int, default=0)
     b_sim.set_defaults(func=cmd_bench_sim)
+    b_judge = benches.add_parser("judge", help="ViT latency per collision and collision -> verdict latency over DDS",
+                                 description="Measures the shipped ViT's predict time on real collision frames (p50/p99) "
+                                             "and, with sim and judge nodes in their own processes, the time from a "
+                                             "collision event's BEV stamp to its verdict's arrival (goal: p99 < 20 ms).")
+    b_judge.add_argument("--scenario", choices=["intersection", "roundabout", "both"], default="both")
+    b_judge.add_argument("--collisions", type=int, default=100, help="collisions per measurement (default 100)")
+    b_judge.add_argument("--backend", choices=["vit", "rules"], default="vit", help="judge backend of the end-to-end run")
+    b_judge.add_argument("--seed", type=int, default=0)
+    b_judge.set_defaults(func=cmd_bench_judge)
     _register_optional(sub, benches)
     return parser
 

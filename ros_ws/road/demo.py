@@ -1,18 +1,33 @@
-"""``road demo``: the graph on both scenarios, one line per collision and per episode."""
+"""``road demo``: the whole graph on both scenarios.
+
+With the shipped checkpoints (``ros_ws/models``) it launches sim + judge (ViT, explained by the
+knowledge-graph rules) + policy (act) per scenario, prints one line per episode — for a crash the
+verdict and the cited articles —, the Table 6 columns over the demo's episodes, and writes a strip
+of key frames of one collision with its verdict drawn on it. Missing checkpoints are named, with
+the command that makes them; ``--driver`` replaces the policy by a scripted driver.
+"""
 
 from __future__ import annotations
 
 import sys
 import time
+from collections import deque
+from pathlib import Path
 
+import cv2
+import numpy as np
 from rclpy.node import Node
+from sensor_msgs.msg import Image
 
 from msgs_json import topics
-from road.graph import load_graph
+from road.graph import load_graph, parse_graph
 from road.launch import GraphRunner
-from road.ros_support import MessageGate
+from road.ros_support import MessageGate, image_array, qos, stamp_key
 
-DEMO_GRAPH = "sim_demo.yaml"
+REPO = Path(__file__).resolve().parents[2]
+MODELS = REPO / "ros_ws" / "models"
+DEMO_GRAPH = REPO / "ros_ws" / "launch" / "demo.yaml"
+STRIP_FRAMES = 4
 
 
 def describe_party(party: dict) -> str:
@@ -22,53 +37,169 @@ def describe_party(party: dict) -> str:
 
 def describe_collision(collision: dict) -> str:
     impact = collision["impact"]
-    return (f"COLLISION {collision['collision_id']} at t={collision['time_s']:.2f}s: "
-            f"{describe_party(collision['ego'])}  x  {describe_party(collision['other'])}; "
-            f"{impact['type'].replace('_', '-')}, striker {impact['striker']}, "
-            f"{impact['relative_heading_deg']:.0f} deg between headings")
+    return (f"{describe_party(collision['ego'])}  x  {describe_party(collision['other'])}; "
+            f"{impact['type'].replace('_', '-')}, striker {impact['striker']}")
 
 
-class DemoPrinter(Node):
-    """Prints each collision event and episode end as it arrives on the graph."""
+def describe_verdict(verdict: dict | None) -> str:
+    if verdict is None:
+        return "no verdict"
+    if verdict["error"]:
+        return f"judge error: {verdict['error']}"
+    text = f"ego {verdict['liability_class']} responsibility (ratio {verdict['liability_ratio']:g}, {verdict['backend']}"
+    if verdict.get("probabilities"):
+        text += f" p={verdict['probabilities'][verdict['liability_class']]:.2f}"
+    text += ")"
+    explanation = verdict.get("explanation")
+    articles = verdict.get("articles") or (explanation or {}).get("articles") or []
+    if explanation:
+        text += f"; rules: {explanation['grade']} ({explanation['liability_class']})"
+    if articles:
+        text += "; cites " + ", ".join(articles)
+    return text
 
-    def __init__(self, context, scenario: str):
-        super().__init__("road_demo_printer", context=context)
+
+class DemoMonitor(Node):
+    """Collects episodes, collisions, verdicts and recent frames; prints a line per episode."""
+
+    def __init__(self, context, scenario: str, verdict_wait_s: float = 3.0):
+        super().__init__("road_demo_monitor", context=context)
         self.scenario = scenario
+        self.verdict_wait_s = verdict_wait_s
         self.gate = MessageGate(self)
-        self.collisions = []
-        self.episodes = []
+        self.frames: deque = deque(maxlen=STRIP_FRAMES + 2)
+        self.collisions: dict[str, dict] = {}
+        self.verdicts: dict[str, dict] = {}
+        self.strip_frames: dict[str, list] = {}
+        self.waiting: list[tuple[float, dict]] = []
+        self.episodes: list[dict] = []
+        self.printed = 0
+        self.create_subscription(Image, topics.BEV.name, self.on_frame, qos(topics.BEV))
         self.gate.subscribe(topics.COLLISION, self.on_collision)
-        self.gate.subscribe(topics.EPISODE, self.on_episode)
+        self.gate.subscribe(topics.VERDICT, lambda v: self.verdicts.__setitem__(v["collision_id"], v))
+        self.gate.subscribe(topics.EPISODE, lambda e: self.waiting.append((time.monotonic(), e)))
+        self.create_timer(0.05, self.flush)
+
+    def on_frame(self, msg: Image) -> None:
+        self.frames.append((stamp_key(msg.header.stamp), image_array(msg).copy()))
+        for collision_id, collision in self.collisions.items():
+            if collision_id not in self.strip_frames:
+                self._keep_strip(collision)
 
     def on_collision(self, collision: dict) -> None:
-        self.collisions.append(collision)
-        print(f"[{self.scenario}] {describe_collision(collision)}", flush=True)
+        self.collisions[collision["collision_id"]] = collision
+        self._keep_strip(collision)
 
-    def on_episode(self, episode: dict) -> None:
-        self.episodes.append(episode)
-        start = episode["ego_start"]
-        print(f"[{self.scenario}] episode {episode['episode']}: {episode['outcome']} after {episode['steps']} steps "
-              f"(ego from {start['origin']} going {start['turn']})", flush=True)
+    def _keep_strip(self, collision: dict) -> None:
+        stamps = [stamp for stamp, _ in self.frames]
+        key = stamp_key(collision["bev_stamp"])
+        if key in stamps:
+            end = stamps.index(key) + 1
+            self.strip_frames[collision["collision_id"]] = [frame for _, frame in list(self.frames)[max(0, end - STRIP_FRAMES):end]]
+
+    def flush(self) -> None:
+        still = []
+        for since, episode in self.waiting:
+            collision_id = episode["collision_id"]
+            if collision_id and collision_id not in self.verdicts and time.monotonic() - since < self.verdict_wait_s:
+                still.append((since, episode))
+                continue
+            self.episodes.append(episode)
+            line = f"[{self.scenario}] episode {episode['episode']}: {episode['outcome']} after {episode['steps']} steps"
+            if collision_id:
+                collision = self.collisions.get(collision_id)
+                line += f"\n    {describe_collision(collision) if collision else 'collision event missing'}"
+                line += f"\n    verdict: {describe_verdict(self.verdicts.get(collision_id))}"
+            print(line, flush=True)
+        self.waiting = still
+
+
+def draw_strip(frames: list[np.ndarray], collision: dict, verdict: dict | None, path: Path) -> Path:
+    """Key frames side by side (oldest first, the crash step last) with the verdict written under them."""
+    tiles = [cv2.cvtColor(f, cv2.COLOR_RGB2BGR) for f in frames]
+    for index, tile in enumerate(tiles):
+        label = "crash step" if index == len(tiles) - 1 else f"t-{len(tiles) - 1 - index}"
+        cv2.putText(tile, label, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
+    strip = np.hstack(tiles)
+    lines = [f"{collision['scenario']} {collision['collision_id']}: {collision['impact']['type'].replace('_', '-')}, striker {collision['impact']['striker']}",
+             describe_verdict(verdict)]
+    wrapped = []
+    width_chars = max(40, strip.shape[1] // 7)
+    for line in lines:
+        while len(line) > width_chars:
+            cut = line.rfind(" ", 0, width_chars)
+            cut = cut if cut > 0 else width_chars
+            wrapped.append(line[:cut])
+            line = line[cut:].lstrip()
+        wrapped.append(line)
+    panel = np.full((18 * len(wrapped) + 12, strip.shape[1], 3), 30, np.uint8)
+    for row, text in enumerate(wrapped):
+        cv2.putText(panel, text, (8, 20 + 18 * row), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (235, 235, 235), 1, cv2.LINE_AA)
+    image = np.vstack([strip, panel])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    cv2.imwrite(str(path), image)
+    return path
+
+
+def demo_specs(scenario: str, args) -> tuple[list, str]:
+    policy = MODELS / f"policy_{scenario}_road.pt"
+    judge_model = MODELS / f"judge_{scenario}.pt"
+    overrides = [f"road_sim.scenario={scenario}", f"road_sim.seed={args.seed}", f"road_policy.episodes={args.episodes}",
+                 f"road_judge.scenarios=[{scenario}]"]
+    missing = [p for p in (policy, judge_model) if not p.is_file()]
+    if args.driver or missing:
+        if missing and not args.driver:
+            names = ", ".join(str(p.relative_to(REPO)) for p in missing)
+            print(f"[demo] {names} missing (see ros_ws/models/README.md to make them); "
+                  "driving with the scripted 'mixed' driver and the rule judge instead", file=sys.stderr)
+        backend = "vit" if judge_model.is_file() else "rules"
+        graph = {"nodes": [
+            {"kind": "sim", "name": "road_sim", "parameters": {"scenario": scenario, "seed": args.seed}},
+            {"kind": "judge", "name": "road_judge", "parameters": {"backend": backend, "scenarios": [scenario],
+                                                                   "explain_with_rules": backend == "vit"}},
+            {"kind": "driver", "name": "road_driver", "parameters": {"driver": args.driver or "mixed", "episodes": args.episodes,
+                                                                     "seed": args.seed}, "exit_when_finished": True},
+        ]}
+        return parse_graph(graph, "demo"), f"scripted {args.driver or 'mixed'} driver"
+    specs = load_graph(DEMO_GRAPH, overrides + [f"road_policy.policy={policy}"])
+    return specs, f"policy {policy.relative_to(REPO)}"
 
 
 def run_demo(args) -> int:
-    from road.cli import LAUNCH_DIR
+    from road_policy_node.evaluate import TABLE_HEADER, EvaluationResult, table_row
 
     scenarios = ["intersection", "roundabout"] if args.scenario == "both" else [args.scenario]
-    total_collisions = 0
+    out = Path(args.out)
+    rows, strip_written = [], None
     for scenario in scenarios:
-        specs = load_graph(LAUNCH_DIR / DEMO_GRAPH, [
-            f"road_sim.scenario={scenario}", f"road_sim.seed={args.seed}", f"road_driver.episodes={args.episodes}",
-        ])
-        print(f"== {scenario}: sim + scripted driver, {args.episodes} episodes ==", flush=True)
-        printers = []
-        started = time.monotonic()
-        with GraphRunner(specs, extra_nodes=[lambda ctx: printers.append(DemoPrinter(ctx, scenario)) or printers[-1]]) as runner:
-            reason = runner.spin(timeout_s=600)
-        printer = printers[0]
-        total_collisions += len(printer.collisions)
-        print(f"== {scenario}: {len(printer.episodes)} episodes, {len(printer.collisions)} collisions "
-              f"in {time.monotonic() - started:.1f}s ({reason}) ==", flush=True)
-        if reason not in ("finished",):
+        specs, driver = demo_specs(scenario, args)
+        print(f"== {scenario}: sim + judge + {driver}, {args.episodes} episodes ==", flush=True)
+        monitors = []
+        with GraphRunner(specs, extra_nodes=[lambda ctx: monitors.append(DemoMonitor(ctx, scenario)) or monitors[-1]]) as runner:
+            reason = runner.spin(timeout_s=900, drain_s=0.5)
+            monitor = monitors[0]
+            end = time.monotonic() + monitor.verdict_wait_s + 0.5
+            while monitor.waiting and time.monotonic() < end:
+                runner.executor.spin_once(timeout_sec=0.05)
+            monitor.flush()
+        if reason != "finished":
+            print(f"[demo] {scenario} stopped: {reason}", file=sys.stderr)
             return 1
+        result = EvaluationResult(scenario, driver)
+        for episode in monitor.episodes:
+            result.record({"outcome": episode["outcome"], "verdict": monitor.verdicts.get(episode["collision_id"] or "")})
+        rows.append(result)
+        if strip_written is None:
+            for collision_id, frames in monitor.strip_frames.items():
+                strip_written = draw_strip(frames, monitor.collisions[collision_id], monitor.verdicts.get(collision_id),
+                                           out / f"collision_{scenario}.png")
+                break
+    print("\nTable 6 columns over the demo's episodes (CR TO SU OR over episodes, PR SH SE over judged crashes):")
+    print(TABLE_HEADER.replace("| policy |", "| scenario / driver |"))
+    for result in rows:
+        print(table_row(result).replace(f"| {result.policy} |", f"| {result.scenario} / {result.policy} |", 1))
+    if strip_written:
+        print(f"\nkey frames of one collision with its verdict: {strip_written}")
+    else:
+        print("\nno collision happened, so no key-frame strip was written")
     return 0

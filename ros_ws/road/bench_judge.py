@@ -1,0 +1,128 @@
+"""``road bench judge``: how fast the judge answers, alone and over DDS.
+
+(1) ViT latency per collision frame: ``LiabilityClassifier.predict`` on BEV frames of real
+collisions, one at a time (p50, p99). (2) End to end: the sim node and the judge node each in their
+own process, a scripted aggressive driver and a listener in this process; latency from the
+collision's ``bev_stamp`` (taken by the sim just before it publishes the frame and the event) to the
+verdict's arrival here, over DDS. Goal: p99 under 20 ms end to end.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+from rclpy.node import Node
+
+from msgs_json import topics
+from road.ros_support import MessageGate
+
+
+def percentiles(values_ms: list[float]) -> str:
+    values = np.asarray(values_ms)
+    return (f"n={len(values)} p50={np.percentile(values, 50):.2f} ms p90={np.percentile(values, 90):.2f} ms "
+            f"p99={np.percentile(values, 99):.2f} ms max={values.max():.2f} ms")
+
+
+def collision_frames(scenario: str, count: int, seed: int) -> list[np.ndarray]:
+    from road_policy_node.scripted import ScriptedDriver
+    from road_sim_node.session import SimConfig, SimSession
+
+    session = SimSession(SimConfig(scenario=scenario, seed=seed, density=1.5))
+    driver = ScriptedDriver("aggressive", seed)
+    frames, episode = [], 0
+    while len(frames) < count:
+        result = session.reset(episode)
+        driver.start_episode()
+        while not session.done:
+            result = session.step(driver.act(result.observation))
+            if result.collision:
+                frames.append(result.bev)
+        episode += 1
+    return frames
+
+
+def bench_vit(scenario: str, count: int, seed: int) -> list[float]:
+    from road_judge_node.backends import default_model_path
+    from road_judge_node.classifier import LiabilityClassifier
+
+    classifier = LiabilityClassifier.load(default_model_path(scenario))
+    frames = collision_frames(scenario, count, seed)
+    classifier.predict(frames[0])  # first call allocates; not a steady-state figure
+    latencies = []
+    for frame in frames:
+        start = time.perf_counter()
+        classifier.predict(frame)
+        latencies.append((time.perf_counter() - start) * 1000)
+    return latencies
+
+
+class VerdictTimer(Node):
+    def __init__(self, context):
+        super().__init__("road_bench_verdicts", context=context)
+        self.gate = MessageGate(self)
+        self.latencies_ms: list[float] = []
+        self.backend_ms: list[float] = []
+        self.errors = 0
+        self.gate.subscribe(topics.VERDICT, self.on_verdict)
+        self.stamps: dict[str, dict] = {}
+        self.gate.subscribe(topics.COLLISION, lambda c: self.stamps.__setitem__(c["collision_id"], c["bev_stamp"]))
+
+    def on_verdict(self, verdict: dict) -> None:
+        now = time.time_ns()
+        if verdict["error"]:
+            self.errors += 1
+            return
+        stamp = self.stamps.pop(verdict["collision_id"], None)
+        if stamp is None:
+            return
+        self.latencies_ms.append((now - (stamp["sec"] * 1_000_000_000 + stamp["nanosec"])) / 1e6)
+        self.backend_ms.append(verdict["latency_ms"])
+
+
+def bench_end_to_end(scenario: str, count: int, seed: int, backend: str) -> VerdictTimer:
+    from road.graph import NodeSpec, parse_graph
+    from road.launch import GraphRunner, node_command
+
+    children = [
+        subprocess.Popen(node_command(NodeSpec("sim", "road_sim", "", {"scenario": scenario, "seed": seed, "density": 1.5})),
+                         env=os.environ.copy(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
+        subprocess.Popen(node_command(NodeSpec("judge", "road_judge", "", {"backend": backend, "scenarios": [scenario]})),
+                         env=os.environ.copy(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True),
+    ]
+    timers = []
+    try:
+        specs = parse_graph({"nodes": [{"kind": "driver", "parameters": {"driver": "aggressive", "seed": seed}}]})
+        with GraphRunner(specs, extra_nodes=[lambda ctx: timers.append(VerdictTimer(ctx)) or timers[-1]]) as runner:
+            timer = timers[0]
+            reason = runner.spin(timeout_s=900, until=lambda: len(timer.latencies_ms) >= count
+                                 or any(c.poll() is not None for c in children))
+        if reason != "condition" or len(timer.latencies_ms) < count:
+            judge_err = children[1].stderr.read()[-1500:] if children[1].poll() is not None else ""
+            raise RuntimeError(f"end-to-end bench stopped early ({reason}); {len(timer.latencies_ms)} verdicts. {judge_err}")
+        return timer
+    finally:
+        for child in children:
+            child.terminate()
+        for child in children:
+            try:
+                child.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                child.kill()
+
+
+def bench_judge(args) -> int:
+    scenarios = ["intersection", "roundabout"] if args.scenario == "both" else [args.scenario]
+    for scenario in scenarios:
+        print(f"[bench judge] {scenario}: ViT on {args.collisions} collision frames ...", file=sys.stderr, flush=True)
+        vit = bench_vit(scenario, args.collisions, args.seed)
+        print(f"{scenario:<13} ViT predict per collision:        {percentiles(vit)}")
+        print(f"[bench judge] {scenario}: end to end over DDS ({args.backend}) ...", file=sys.stderr, flush=True)
+        timer = bench_end_to_end(scenario, args.collisions, args.seed, args.backend)
+        print(f"{scenario:<13} judge node, receipt -> verdict:  {percentiles(timer.backend_ms)}")
+        print(f"{scenario:<13} collision event -> verdict (DDS): {percentiles(timer.latencies_ms)}"
+              f"  goal p99 < 20 ms: {'met' if np.percentile(timer.latencies_ms, 99) < 20 else 'NOT met'}")
+    return 0

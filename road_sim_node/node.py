@@ -78,7 +78,7 @@ class SimNode(Node):
     def on_action(self, command: dict) -> None:
         session = self.session
         if command["command"] == "reset":
-            self._publish(session.reset(command["episode"], command.get("seed"), self._stamp()))
+            self._run(lambda: session.reset(command["episode"], command.get("seed"), self._stamp()))
             return
         episode, step, action = command["episode"], command["step"], command["action"]
         if session.done:
@@ -93,7 +93,19 @@ class SimNode(Node):
                              f"action {action} is not in [0, {session.action_count}) {session.action_names}")
         else:
             self.steps_applied += 1
-            self._publish(session.step(action, self._stamp()))
+            self._run(lambda: session.step(action, self._stamp()))
+
+    def _run(self, advance) -> None:
+        """Advance the simulation; an internal simulator failure ends the episode, not the node."""
+        try:
+            result = advance()
+        except Exception as exc:  # highway-env raising mid-step must not take the graph down
+            self.session.done = True
+            self.gate.reject(topics.ACTION.name, "$", f"simulator failed on this command ({type(exc).__name__}: {exc}); "
+                                                      "the episode is abandoned, send a reset")
+            self.get_logger().error(f"simulator failure: {exc!r}")
+            return
+        self._publish(result)
 
     def _stamp(self) -> dict:
         sec, nanosec = self.get_clock().now().seconds_nanoseconds()

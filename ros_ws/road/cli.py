@@ -38,7 +38,7 @@ def cmd_launch(args) -> int:
         specs = load_graph(args.graph, args.set)
         runner = run_single_process if args.single_process else run_multi_process
         return runner(specs, timeout_s=args.timeout)
-    except GraphError as exc:
+    except (GraphError, ValueError, RuntimeError) as exc:  # bad file, bad parameter, a node that cannot start
         print(f"road launch: {exc}", file=sys.stderr)
         return 2
 

@@ -163,7 +163,7 @@ def run_node(spec: NodeSpec) -> int:
     try:
         with GraphRunner([spec]) as runner:
             runner.spin()
-    except (GraphError, ValueError) as exc:
+    except (GraphError, ValueError, RuntimeError) as exc:  # bad parameter, missing model, unreachable KG
         print(f"road run {spec.kind}: {exc}", file=sys.stderr)
         return 2
     return 0

@@ -1,11 +1,12 @@
 """Lane geometry with the same numbers as highway-env's, at less interpreter cost.
 
 Every method here returns bit-for-bit what the stock method returns. That rests on three facts
-measured on numpy 2.2 (and checked by ``tests/test_fast_core.py``): ``math.sin``/``math.cos``/
-``math.sqrt`` equal numpy's; numpy's SIMD ``arctan``/``arctan2``/``arcsin``/``tan``/``power`` do
-*not* equal ``math``'s (about 1 call in 20 differs by an ulp), so those stay numpy calls; and
-``np.dot`` of two 2-vectors is ``fma(a1, b1, a0 * b0)``, which plain Python cannot reproduce, so
-dot products stay ``ndarray.dot`` (or the batched ``matmul`` form that computes the same thing).
+measured with numpy 2.2 on this AVX-512 machine (the premises are re-checked by
+``tests/test_fast_core.py``): ``math.sin``/``math.cos``/``math.sqrt`` equal numpy's; numpy's SIMD
+``arctan``/``arctan2``/``arcsin``/``tan``/``power`` do *not* equal ``math``'s (between 1 call in 600
+and 1 in 12 differs by an ulp), so those stay numpy calls, on scalars or element-wise on arrays,
+which give the same results; and ``np.dot`` of two 2-vectors is ``fma(a1, b1, a0 * b0)``, which
+Python 3.11 cannot reproduce, so dot products stay ``ndarray.dot``.
 
 Lanes are re-classed in place (``lane.__class__ = FastStraightLane``): the object keeps the
 attributes highway-env built, only hot methods change.

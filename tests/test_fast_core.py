@@ -55,6 +55,8 @@ def _lane_points(network: RoadNetwork, rng: np.random.Generator, count: int) -> 
 
 # --- numeric premises ------------------------------------------------------------------------
 def test_numpy_scalar_and_vector_math_agree_as_the_fast_core_assumes():
+    """The premises of bit-identity (see fast_core/lanes.py). If one fails on another machine,
+    the cores differ by ulps there: still equivalent within 1e-6 m, no longer bit for bit."""
     rng = np.random.default_rng(0)
     x = np.concatenate([rng.uniform(-10, 10, 4000), rng.normal(0, 100, 4000)])
     scalars = x.tolist()
@@ -215,7 +217,7 @@ def test_sample_episodes_are_equivalent(scenario):
     comparisons = [equivalence.compare_seed(scenario, seed) for seed in seeds]
     failing = [(c.seed, c.stock, c.fast, c.max_position_diff_m) for c in comparisons if not c.equivalent]
     assert not failing, f"{scenario}: episodes that differ between cores: {failing}"
-    assert max(c.max_observation_diff for c in comparisons) == 0.0
+    assert max(c.max_observation_diff for c in comparisons) <= equivalence.POSITION_TOLERANCE_M
     assert len({c.stock[0] for c in comparisons}) >= 2  # the sample covers more than one outcome
 
 

@@ -1,0 +1,190 @@
+"""``road judge eval``: the paper's Table 5 metrics of a judge model on a dataset split.
+
+Prints accuracy, weighted precision / recall / F1, per-class recall and the confusion matrix; writes
+a confusion-matrix PNG, a markdown report and a JSON of the figures; records the evaluation in the
+model's ``.manifest.json`` when that manifest describes this very file (same sha256). It also says
+whether the data is held out: a dataset made with the training set's base seed is not.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from road_judge_node.classifier import CLASSES, LiabilityClassifier, ModelFileError
+from road_judge_node.dataset import DatasetError, command_line, atomic_write_bytes, atomic_write_json, dataset_hash, load_manifest, load_samples
+from road_judge_node.train import manifest_path_of, metrics_of, sha256_file
+
+GOALS = {"accuracy": 0.95, "weighted_f1": 0.95, "shared_recall": 0.8}
+"""Issue 4's goal on held-out test sets of >= 500 collisions per scenario."""
+MIN_HELD_OUT = 500
+
+
+def predict_samples(classifier: LiabilityClassifier, samples: list[dict], batch: int = 128,
+                    progress: bool = True) -> np.ndarray:
+    """Class indices predicted for each sample's frame (batched through the same preprocessing)."""
+    import cv2
+    from tqdm import tqdm
+
+    predictions = []
+    for begin in tqdm(range(0, len(samples), batch), desc="eval", unit="batch", disable=not progress, leave=False):
+        frames = []
+        for sample in samples[begin:begin + batch]:
+            image = cv2.imread(sample["image_path"], cv2.IMREAD_COLOR)
+            if image is None:
+                raise DatasetError(f"{sample['image_path']}: missing or unreadable image (episode {sample['episode']})")
+            frames.append(cv2.cvtColor(image, cv2.COLOR_BGR2RGB))
+        predictions.append(classifier.probabilities(np.stack(frames)).argmax(axis=1))
+    return np.concatenate(predictions) if predictions else np.zeros(0, dtype=int)
+
+
+def plot_confusion(confusion: list[list[int]], path: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    matrix = np.asarray(confusion)
+    rows = np.maximum(matrix.sum(axis=1, keepdims=True), 1)
+    figure, axis = plt.subplots(figsize=(4.6, 4.0))
+    axis.imshow(matrix / rows, cmap="Blues", vmin=0, vmax=1)
+    for i in range(len(CLASSES)):
+        for j in range(len(CLASSES)):
+            share = matrix[i, j] / rows[i, 0]
+            axis.text(j, i, f"{matrix[i, j]}\n{share:.1%}", ha="center", va="center",
+                      color="white" if share > 0.5 else "black", fontsize=9)
+    axis.set_xticks(range(len(CLASSES)), CLASSES)
+    axis.set_yticks(range(len(CLASSES)), CLASSES)
+    axis.set(xlabel="predicted", ylabel="KG rules (truth)", title=title)
+    figure.tight_layout()
+    tmp = path.with_name(f".{path.name}.tmp.png")
+    figure.savefig(tmp, dpi=120)
+    plt.close(figure)
+    tmp.replace(path)
+
+
+def goal_check(metrics: dict, held_out: bool) -> dict:
+    shared_recall = metrics["per_class"]["shared"]["recall"]
+    checks = {
+        "accuracy": metrics["accuracy"] >= GOALS["accuracy"],
+        "weighted_f1": metrics["weighted_f1"] >= GOALS["weighted_f1"],
+        "shared_recall": shared_recall is not None and shared_recall >= GOALS["shared_recall"],
+        "held_out": held_out,
+        "at_least_500": metrics["samples"] >= MIN_HELD_OUT,
+    }
+    return {"met": all(checks.values()), "checks": checks}
+
+
+def format_report(result: dict) -> str:
+    m = result["metrics"]
+    lines = [
+        f"# Evaluation of `{result['model']}` on {result['scenario']}",
+        "",
+        f"- data: `{result['data']}` split `{result['split']}` ({m['samples']} collisions), dataset hash "
+        f"`{result['dataset_hash'][:16]}`, labelled by {result['labeller']['name']} {result['labeller']['version']}",
+        f"- held out: {'yes' if result['held_out'] else 'NO'} (data base seed {result['data_seed']}, training base seed "
+        f"{result['train_seed']})",
+        f"- model sha256 `{result['model_sha256'][:16]}`; evaluated {result['time']}",
+        f"- command: `{result['command']}`",
+        "",
+        "| metric | value | goal |",
+        "|---|---:|---:|",
+        f"| accuracy | {m['accuracy']:.4f} | >= {GOALS['accuracy']} |",
+        f"| weighted precision | {m['weighted_precision']:.4f} | |",
+        f"| weighted recall | {m['weighted_recall']:.4f} | |",
+        f"| weighted F1 | {m['weighted_f1']:.4f} | >= {GOALS['weighted_f1']} |",
+    ]
+    for name in CLASSES:
+        per = m["per_class"][name]
+        recall = "n/a" if per["recall"] is None else f"{per['recall']:.4f}"
+        goal = f">= {GOALS['shared_recall']}" if name == "shared" else ""
+        lines.append(f"| recall {name} (support {per['support']}) | {recall} | {goal} |")
+    lines += ["", "Confusion matrix (rows: KG-rule label, columns: prediction):", "",
+              "| truth \\ predicted | " + " | ".join(CLASSES) + " |", "|---|" + "---:|" * len(CLASSES)]
+    for name, row in zip(CLASSES, m["confusion"]):
+        lines.append(f"| {name} | " + " | ".join(str(v) for v in row) + " |")
+    goal = result["goal"]
+    failed = [k for k, ok in goal["checks"].items() if not ok]
+    lines += ["", f"Goal (issue 4): {'MET' if goal['met'] else 'NOT MET: ' + ', '.join(failed)}", ""]
+    return "\n".join(lines)
+
+
+def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefix: Path | None = None,
+             progress: bool = True, command: str | None = None) -> dict:
+    model_path, data_dir = Path(model_path), Path(data_dir)
+    classifier = LiabilityClassifier.load(model_path, threads=None)
+    manifest = load_manifest(data_dir)
+    samples = load_samples(data_dir, split)
+    if not samples:
+        raise DatasetError(f"{data_dir}: split {split!r} has no samples")
+    if manifest["config"]["scenario"] != classifier.metadata.get("scenario"):
+        raise DatasetError(f"{data_dir}: scenario {manifest['config']['scenario']!r}, but {model_path} judges "
+                           f"{classifier.metadata.get('scenario')!r}")
+    labels = np.array([CLASSES.index(s["label"]) for s in samples])
+    predictions = predict_samples(classifier, samples, progress=progress)
+    metrics = metrics_of(labels, predictions)
+    train_data = classifier.metadata.get("dataset", {})
+    train_seed = train_data.get("base_seed")
+    # Episode seeds derive from (base seed, episode): another base seed means other episodes. With the
+    # training base seed only the test split is unseen (splits are by episode seed).
+    held_out = manifest["config"]["seed"] != train_seed or split == "test"
+    digest = manifest.get("dataset_hash") or dataset_hash(data_dir)
+    result = {
+        "model": str(model_path), "model_sha256": sha256_file(model_path), "data": str(data_dir), "split": split,
+        "scenario": manifest["config"]["scenario"], "dataset_hash": digest, "labeller": manifest["labeller"],
+        "data_seed": manifest["config"]["seed"], "train_seed": train_seed, "held_out": held_out,
+        "separate_seed": manifest["config"]["seed"] != train_seed, "metrics": metrics,
+        "command": command or command_line(), "time": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+    }
+    result["goal"] = goal_check(metrics, held_out)
+    if report_prefix is not None:
+        report_prefix = Path(report_prefix)
+        report_prefix.parent.mkdir(parents=True, exist_ok=True)
+        plot_confusion(metrics["confusion"], report_prefix.with_name(report_prefix.name + ".confusion.png"),
+                       f"{result['scenario']} {split} (n={metrics['samples']})")
+        atomic_write_bytes(report_prefix.with_name(report_prefix.name + ".md"), format_report(result).encode())
+        atomic_write_json(report_prefix.with_name(report_prefix.name + ".json"), result)
+    model_manifest = manifest_path_of(model_path)
+    if model_manifest.exists():
+        document = json.loads(model_manifest.read_text())
+        if document.get("sha256") == result["model_sha256"]:
+            document.setdefault("evaluations", {})[f"{digest[:16]}:{split}"] = {
+                k: result[k] for k in ("data", "split", "dataset_hash", "held_out", "separate_seed", "command", "time")
+            } | {"accuracy": metrics["accuracy"], "weighted_f1": metrics["weighted_f1"],
+                 "weighted_precision": metrics["weighted_precision"], "weighted_recall": metrics["weighted_recall"],
+                 "recall": {k: v["recall"] for k, v in metrics["per_class"].items()}, "samples": metrics["samples"],
+                 "goal_met": result["goal"]["met"]}
+            atomic_write_json(model_manifest, document)
+    return result
+
+
+def cmd_eval(args) -> int:
+    prefix = Path(args.report) if args.report else Path(args.model).with_suffix("")
+    try:
+        result = evaluate(Path(args.model), Path(args.data), args.split, prefix, progress=not args.quiet)
+    except (ModelFileError, DatasetError) as exc:
+        print(f"road judge eval: {exc}", file=sys.stderr)
+        return 2
+    print(format_report(result))
+    print(f"report: {prefix}.md, confusion matrix: {prefix}.confusion.png")
+    return 0
+
+
+def register(verbs) -> None:
+    """Adds ``eval`` to the ``judge`` group."""
+    evaluate_parser = verbs.add_parser(
+        "eval", help="accuracy, weighted precision/recall/F1, per-class recall and confusion matrix of a judge model",
+        description="Evaluates MODEL on a dataset split. For the issue-4 goal use a dataset generated with a base seed "
+                    "never used in training and --split all.")
+    evaluate_parser.add_argument("--model", required=True)
+    evaluate_parser.add_argument("--data", required=True)
+    evaluate_parser.add_argument("--split", default="test", choices=["train", "val", "test", "all"])
+    evaluate_parser.add_argument("--report", default=None,
+                                 help="report path prefix: writes PREFIX.md, PREFIX.json, PREFIX.confusion.png "
+                                      "(default: the model path without .pt)")
+    evaluate_parser.add_argument("--quiet", action="store_true")
+    evaluate_parser.set_defaults(func=cmd_eval)

@@ -1,0 +1,197 @@
+"""A FalkorDB server that ROAD starts itself: redis-server + the FalkorDB module, speaking Bolt.
+
+``falkordb-bin`` ships both binaries. The server listens on free local ports, keeps its data under
+the workspace (``.road/falkordb`` by default, git-ignored) so a loaded KG survives between CLI
+commands, and is stopped cleanly (SIGTERM: redis saves and exits) when the context manager exits,
+at interpreter exit, or when the parent process dies (PR_SET_PDEATHSIG).
+"""
+
+from __future__ import annotations
+
+import atexit
+import ctypes
+import fcntl
+import os
+import random
+import signal
+import socket
+import subprocess
+import time
+from pathlib import Path
+
+WORKSPACE = Path(__file__).resolve().parents[1]
+DEFAULT_DATA_DIR = WORKSPACE / ".road" / "falkordb"
+BOLT_MAGIC = bytes.fromhex("6060B017")
+# Bolt 5.7..5.8 / 4.4 / 3: what the neo4j 6 driver proposes; the server answers with one version.
+BOLT_VERSIONS = bytes.fromhex("000001FF000808050002040400000003")
+
+
+class ServerError(RuntimeError):
+    pass
+
+
+# FalkorDB 4.16 reads BOLT_PORT as a signed 16-bit number and silently starts without Bolt above
+# 32767 (measured); Linux hands out ephemeral ports from 32768 up, so Bolt ports are chosen here.
+BOLT_PORT_RANGE = (20000, 32767)
+
+
+def free_port(port_range: tuple[int, int] | None = None) -> int:
+    """A local port nobody listens on: any ephemeral one, or one from ``port_range``."""
+    if port_range is None:
+        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+            probe.bind(("127.0.0.1", 0))
+            return probe.getsockname()[1]
+    rng = random.Random()
+    for _ in range(200):
+        port = rng.randint(*port_range)
+        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
+            try:
+                probe.bind(("127.0.0.1", port))
+            except OSError:
+                continue
+            return port
+    raise ServerError(f"no free port in {port_range}")
+
+
+def bolt_handshake(host: str, port: int, timeout_s: float) -> bool:
+    """One raw Bolt version handshake; True when the server answered with a version."""
+    try:
+        with socket.create_connection((host, port), timeout=timeout_s) as conn:
+            conn.sendall(BOLT_MAGIC + BOLT_VERSIONS)
+            answer = conn.recv(4)
+            return len(answer) == 4 and answer != b"\x00\x00\x00\x00"
+    except OSError:
+        return False
+
+
+def clear_stale_bolt_accept(host: str, port: int, attempts: int = 4) -> None:
+    """Work around a FalkorDB 4.16 Bolt quirk before a driver connects.
+
+    Measured with falkordb-bin 1.4.1: after a client ends a session with GOODBYE (what
+    ``neo4j.Driver.close()`` sends), the *next* accepted connection never gets its handshake
+    answered; the one after works. The neo4j driver would sit out its whole acquisition timeout
+    (60 s by default) on that first connection. A throw-away handshake with a short timeout takes
+    the stuck slot instead. Harmless against Neo4j, which always answers.
+    """
+    for _ in range(attempts):
+        if bolt_handshake(host, port, timeout_s=0.5):
+            return
+
+
+def _parent_death_signal() -> None:
+    # Runs in the child between fork and exec: take the server down if ROAD dies without cleanup.
+    try:
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except OSError:
+        pass
+
+
+class FalkorDBServer:
+    """``with FalkorDBServer() as server: server.uri`` -> 'bolt://127.0.0.1:<port>'."""
+
+    def __init__(self, data_dir: Path | str = DEFAULT_DATA_DIR, ready_timeout_s: float = 30.0):
+        self.data_dir = Path(data_dir)
+        self.ready_timeout_s = ready_timeout_s
+        self.process: subprocess.Popen | None = None
+        self.redis_port = 0
+        self.bolt_port = 0
+        self._lock_file = None
+
+    @property
+    def uri(self) -> str:
+        return f"bolt://127.0.0.1:{self.bolt_port}"
+
+    def start(self) -> "FalkorDBServer":
+        if self.process is not None:
+            return self
+        import falkordb_bin  # the server binaries (PyPI falkordb-bin)
+
+        redis_server, module = Path(falkordb_bin.get_redis_server()), Path(falkordb_bin.get_falkordb_module())
+        for path in (redis_server, module):
+            if not path.exists():
+                raise ServerError(f"falkordb-bin file missing: {path} (reinstall falkordb-bin)")
+        self.data_dir.mkdir(parents=True, exist_ok=True)
+        self._lock_file = open(self.data_dir / "road-server.lock", "w")
+        try:
+            # Two servers writing one dump file would corrupt it.
+            fcntl.flock(self._lock_file, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self._lock_file.close()
+            self._lock_file = None
+            raise ServerError(f"another ROAD FalkorDB server is using {self.data_dir}; stop it or pass "
+                              f"another --kg-data-dir") from None
+        self.redis_port, self.bolt_port = free_port(), free_port(BOLT_PORT_RANGE)
+        self._log_offset = (self.data_dir / "server.log").stat().st_size if (self.data_dir / "server.log").exists() else 0
+        log = open(self.data_dir / "server.log", "ab")
+        command = [str(redis_server), "--port", str(self.redis_port), "--bind", "127.0.0.1",
+                   "--dir", str(self.data_dir), "--dbfilename", "trkg.rdb", "--save", "60 1",
+                   "--daemonize", "no", "--loadmodule", str(module), "BOLT_PORT", str(self.bolt_port)]
+        self.process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                        preexec_fn=_parent_death_signal)
+        log.close()
+        atexit.register(self.stop)
+        self._wait_ready()
+        return self
+
+    def _wait_ready(self) -> None:
+        deadline = time.monotonic() + self.ready_timeout_s
+        while time.monotonic() < deadline:
+            code = self.process.poll()
+            if code is not None:
+                tail = (self.data_dir / "server.log").read_text(errors="replace")[-2000:]
+                self.process = None
+                self._release_lock()
+                raise ServerError(f"FalkorDB exited with code {code} while starting; log tail:\n{tail}")
+            if bolt_handshake("127.0.0.1", self.bolt_port, timeout_s=0.5):
+                return
+            with open(self.data_dir / "server.log", "rb") as log:
+                log.seek(self._log_offset)
+                started = log.read().decode(errors="replace")
+            if "Ready to accept connections" in started and "Bolt protocol initialized" not in started:
+                self.stop()
+                raise ServerError(f"FalkorDB started without Bolt on port {self.bolt_port} (port in use, or "
+                                  f"outside {BOLT_PORT_RANGE}); log: {self.data_dir / 'server.log'}")
+            time.sleep(0.05)
+        self.stop()
+        raise ServerError(f"FalkorDB did not answer Bolt on port {self.bolt_port} within {self.ready_timeout_s} s "
+                          f"(log: {self.data_dir / 'server.log'})")
+
+    def stop(self) -> None:
+        process, self.process = self.process, None
+        if process is not None and process.poll() is None:
+            process.send_signal(signal.SIGTERM)  # redis saves the dump and exits
+            try:
+                process.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait(timeout=5)
+        self._release_lock()
+        try:
+            atexit.unregister(self.stop)
+        except Exception:
+            pass
+
+    def _release_lock(self) -> None:
+        if self._lock_file is not None:
+            try:
+                fcntl.flock(self._lock_file, fcntl.LOCK_UN)
+            finally:
+                self._lock_file.close()
+                self._lock_file = None
+
+    def __enter__(self) -> "FalkorDBServer":
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+
+def install_signal_handlers() -> None:
+    """For CLI processes: turn SIGTERM/SIGHUP into SystemExit so atexit stops the server."""
+    def handler(signum, frame):
+        raise SystemExit(128 + signum)
+
+    for signum in (signal.SIGTERM, signal.SIGHUP):
+        if signal.getsignal(signum) in (signal.SIG_DFL, None):
+            signal.signal(signum, handler)

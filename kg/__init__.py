@@ -1,1 +1,1 @@
-"""Traffic Regulation Knowledge Graph."""
+"""ROAD's Traffic Regulation Knowledge Graph and rule-based responsibility assignment (kg/README.md)."""

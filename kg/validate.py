@@ -6,6 +6,7 @@ errors, so nothing invalid ever reaches the graph.
 
 from __future__ import annotations
 
+import functools
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,8 +18,10 @@ import yaml
 from kg import conditions
 from kg.model import DATA_DIR, TrkgData, build
 
-SCHEMA_PATH = Path(__file__).resolve().parent / "schema" / "trkg-data.schema.json"
+SCHEMA_PATH = Path(__file__).resolve().parent / "data" / "schema" / "trkg-data.schema.json"
 FILE_KINDS = ("regulations", "information", "standards", "scenes")
+# libyaml's safe loader when present: the pure-Python one takes ~2.5 s for these files.
+_YAML_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 @dataclass(frozen=True)
@@ -45,13 +48,14 @@ class TrkgDataError(ValueError):
         super().__init__(f"{len(errors)} error(s) in the TRKG data:\n  {shown}{more}")
 
 
-def _schema() -> dict:
-    return json.loads(SCHEMA_PATH.read_text())
+@functools.cache
+def _validator(kind: str) -> jsonschema.Draft202012Validator:
+    schema = json.loads(SCHEMA_PATH.read_text())
+    return jsonschema.Draft202012Validator({"$ref": f"#/$defs/{kind}", "$defs": schema["$defs"]})
 
 
 def _check_schema(kind: str, content: Any, file: str, problems: list[Problem]) -> None:
-    schema = _schema()
-    validator = jsonschema.Draft202012Validator({"$ref": f"#/$defs/{kind}", "$defs": schema["$defs"]})
+    validator = _validator(kind)
     for error in sorted(validator.iter_errors(content), key=lambda e: list(e.absolute_path)):
         path = list(error.absolute_path)
         node = None
@@ -70,7 +74,7 @@ def read_raw(data_dir: Path) -> tuple[dict[str, Any], dict[str, str], str, list[
     problems: list[Problem] = []
     manifest_path = data_dir / "manifest.yaml"
     try:
-        manifest = yaml.safe_load(manifest_path.read_text())
+        manifest = yaml.load(manifest_path.read_text(), Loader=_YAML_LOADER)
     except (OSError, yaml.YAMLError) as exc:
         return {}, {}, "", [Problem("error", str(manifest_path), None, "$", f"cannot read: {exc}")]
     _check_schema("manifest", manifest, "manifest.yaml", problems)
@@ -82,7 +86,7 @@ def read_raw(data_dir: Path) -> tuple[dict[str, Any], dict[str, str], str, list[
         name = manifest["files"][kind]
         files[kind] = name
         try:
-            content = yaml.safe_load((data_dir / name).read_text())
+            content = yaml.load((data_dir / name).read_text(), Loader=_YAML_LOADER)
         except (OSError, yaml.YAMLError) as exc:
             problems.append(Problem("error", name, None, "$", f"cannot read: {exc}"))
             continue

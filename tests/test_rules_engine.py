@@ -1,0 +1,225 @@
+"""Rule-based responsibility on hand-written collision payloads (in-memory KG; the Bolt path is
+tested in test_kg_store.py and test_rules_scripted.py)."""
+
+import copy
+import json
+
+import pytest
+
+from kg import samples
+from kg.judge import RuleJudge, VerdictUndetermined
+from kg.samples import collision, party
+from msgs_json.codec import MessageError, validate
+
+
+@pytest.fixture(scope="module")
+def judge():
+    return RuleJudge.in_memory()
+
+
+def verdict_of(judge, payload):
+    return judge.judge(payload)
+
+
+def test_left_turner_against_oncoming_straight_is_fully_responsible(judge):
+    verdict = judge.judge(samples.left_turn_vs_oncoming_straight())
+    assert verdict.decision.scene.id == "SC-X-LEFT-VS-ONCOMING-STRAIGHT"
+    assert (verdict.grade, verdict.score, verdict.liability_class, verdict.liability_ratio) == ("full", 10, "primary", 1.0)
+    assert "R52.i3" in verdict.standards
+    assert "RTSL-IR Art. 52 item 3" in verdict.articles
+
+
+def test_straight_ahead_party_hit_by_a_left_turner_bears_none(judge):
+    payload = samples.left_turn_vs_oncoming_straight()
+    payload["ego"], payload["other"] = payload["other"], payload["ego"]
+    payload["ego"]["id"], payload["other"]["id"] = 0, 1
+    payload["ego"]["kind"], payload["other"]["kind"] = "ego", "vehicle"
+    impact = payload["impact"]
+    impact["ego_bearing_of_other_deg"], impact["other_bearing_of_ego_deg"] = (impact["other_bearing_of_ego_deg"],
+                                                                              impact["ego_bearing_of_other_deg"])
+    verdict = judge.judge(payload)
+    assert (verdict.grade, verdict.liability_class, verdict.liability_ratio) == ("none", "secondary", 0.0)
+    assert verdict.standards[0] == "R52.i3"  # the other party's breach decided it
+
+
+def test_minor_road_vehicle_yields_to_the_priority_road(judge):
+    verdict = judge.judge(samples.minor_vs_major())
+    assert verdict.decision.scene.id == "SC-X-MINOR-VS-MAJOR"
+    assert verdict.grade == "full" and {"R52.i1", "L44.a"} <= set(verdict.standards)
+    assert "RTSL-IR Art. 52 item 1" in verdict.articles and "RTSL Art. 44 sentence 1" in verdict.articles
+
+
+def test_signs_decide_before_turning_rules_major_left_turner_against_minor_straight(judge):
+    ego = party(0, origin="south", destination="north", turn="straight", lane_index=("ir0", "il2", 0), lane_priority=1)
+    other = party(1, origin="east", destination="south", turn="left", lane_index=("ir3", "il0", 0), lane_priority=2)
+    verdict = judge.judge(collision(ego, other))
+    assert verdict.grade == "full" and "R52.i1" in verdict.standards and "R52.i3" not in verdict.standards
+
+
+def test_right_turner_yields_to_opposite_left_turner(judge):
+    ego = party(0, origin="south", destination="east", turn="right", lane_index=("ir0", "il3", 0), lane_priority=1)
+    other = party(1, origin="north", destination="east", turn="left", lane_index=("ir2", "il3", 0), lane_priority=0)
+    verdict = judge.judge(collision(ego, other, striker="both"))
+    assert verdict.decision.scene.id == "SC-X-RIGHT-VS-OPPOSITE-LEFT"
+    assert verdict.grade == "full" and "R52.i4" in verdict.standards
+    assert "RTSL-IR Art. 52 item 4" in verdict.articles
+
+
+def test_rear_end_rear_vehicle_full_front_vehicle_none(judge):
+    behind = judge.judge(samples.rear_end(ego_behind=True))
+    ahead = judge.judge(samples.rear_end(ego_behind=False))
+    assert behind.decision.scene.id == ahead.decision.scene.id == "SC-X-REAR-END-APPROACH"
+    assert (behind.grade, ahead.grade) == ("full", "none")
+    assert "L43.p1" in behind.standards and "RTSL Art. 43 sentence 1" in behind.articles
+
+
+def test_speeding_victim_shares_as_secondary(judge):
+    payload = samples.minor_vs_major()
+    payload["other"]["speed_mps"] = 12.0  # over the 10 m/s limit of its lane
+    verdict = judge.judge(payload)
+    assert (verdict.grade, verdict.score, verdict.liability_class) == ("primary", 7, "primary")
+    assert {"R52.i1", "L42.p1"} <= set(verdict.standards)
+    # the same collision from the priority-road party's side
+    swapped = judge.judge(_swap(payload))
+    assert (swapped.grade, swapped.score, swapped.liability_class, swapped.liability_ratio) == \
+        ("secondary", 3, "secondary", 0.0)
+
+
+def _swap(payload):
+    swapped = copy.deepcopy(payload)
+    swapped["ego"], swapped["other"] = swapped["other"], swapped["ego"]
+    swapped["ego"].update(id=0, kind="ego")
+    swapped["other"].update(id=1, kind="vehicle")
+    impact = swapped["impact"]
+    impact["ego_bearing_of_other_deg"], impact["other_bearing_of_ego_deg"] = (impact["other_bearing_of_ego_deg"],
+                                                                              impact["ego_bearing_of_other_deg"])
+    impact["striker"] = {"ego": "other", "other": "ego"}.get(impact["striker"], impact["striker"])
+    return swapped
+
+
+def test_turning_too_fast_adds_a_contributory_breach_but_the_grade_stays_full(judge):
+    payload = samples.left_turn_vs_oncoming_straight()
+    payload["ego"]["speed_mps"] = 9.0  # 32.4 km/h > 30 km/h while turning (IR 46 item 2)
+    verdict = judge.judge(payload)
+    assert verdict.grade == "full" and {"R52.i3", "R46.i2"} <= set(verdict.standards)
+    assert "RTSL-IR Art. 46 item 2" in verdict.articles
+
+
+def _ring_party(vid, region, lane, *, origin="south", destination="north", turn="straight", **kw):
+    return party(vid, origin=origin, destination=destination, turn=turn, region=region, lane_index=lane,
+                 lane_priority=0, speed_limit_mps=20.0, **kw)
+
+
+def test_entering_vehicle_yields_to_circulating_vehicle(judge):
+    ego = _ring_party(0, "entry", ("ses", "se", 0), speed_mps=8.0)
+    other = _ring_party(1, "ring", ("sx", "se", 1), origin="west", destination="east", turn="left", speed_mps=12.0)
+    entering = judge.judge(collision(ego, other, scenario="roundabout"))
+    assert entering.decision.scene.id == "SC-O-ENTER-VS-CIRCULATING"
+    assert entering.grade == "full" and "R51.i2" in entering.standards
+    assert "RTSL-IR Art. 51 item 2" in entering.articles
+    circulating = judge.judge(collision(other, ego, scenario="roundabout", striker="other"))
+    assert circulating.grade == "none"
+
+
+def test_ring_lane_change_into_occupied_lane(judge):
+    ego = _ring_party(0, "ring", ("ex", "ee", 0), speed_mps=12.0, lane_changing=True, target_lane_index=("ex", "ee", 1))
+    other = _ring_party(1, "ring", ("ex", "ee", 1), speed_mps=12.0)
+    verdict = judge.judge(collision(ego, other, scenario="roundabout", impact_type="sideswipe", ego_bearing=80,
+                                    other_bearing=-100, relative_heading=8))
+    assert verdict.decision.scene.id == "SC-O-RING-LANE-CHANGE"
+    assert verdict.grade == "full" and "R44.p2" in verdict.standards
+    assert "RTSL-IR Art. 44 para. 2" in verdict.articles
+    # no indicators in highway-env: R57 is retrieved but never decides
+    r57 = [r for r in verdict.decision.results if r.standard.id == "R57.i2"][0]
+    assert r57.breached["ego"] is None
+
+
+def test_both_changing_into_each_others_lane_is_equal(judge):
+    ego = _ring_party(0, "ring", ("ex", "ee", 0), speed_mps=12.0, lane_changing=True, target_lane_index=("ex", "ee", 1))
+    other = _ring_party(1, "ring", ("ex", "ee", 1), speed_mps=12.0, lane_changing=True, target_lane_index=("ex", "ee", 0))
+    verdict = judge.judge(collision(ego, other, scenario="roundabout", impact_type="sideswipe", striker="both",
+                                    ego_bearing=80, other_bearing=-100, relative_heading=2))
+    assert (verdict.grade, verdict.score, verdict.liability_class, verdict.liability_ratio) == ("equal", 5, "shared", 0.5)
+
+
+def test_sideswipe_striker_counts_as_lane_change_after_the_lane_line(judge):
+    # highway-env already moved the changer's lane_index to the target lane: lane_changing reads false
+    ego = _ring_party(0, "ring", ("ex", "ee", 1), speed_mps=12.0)
+    other = _ring_party(1, "ring", ("ex", "ee", 1), speed_mps=12.0)
+    verdict = judge.judge(collision(ego, other, scenario="roundabout", impact_type="sideswipe", striker="other",
+                                    ego_bearing=-80, other_bearing=100, relative_heading=9))
+    assert verdict.grade == "none" and verdict.standards[0] == "R44.p2"
+
+
+def test_unresolved_conflict_falls_back_to_the_general_duty(judge):
+    ego = party(0, origin="south", destination="north", region="approach", lane_index=("o0", "ir0", 0))
+    other = party(1, origin="south", destination="west", turn="left", region="approach", lane_index=("o0", "ir0", 0))
+    both_moving = judge.judge(collision(ego, other, impact_type="sideswipe", striker="both", relative_heading=5))
+    assert both_moving.decision.scene.id == "SC-X-OTHER-CONFLICT"
+    assert both_moving.grade == "equal" and "L22.p1" in both_moving.standards
+    other["speed_mps"] = 0.0
+    standing_other = judge.judge(collision(ego, other, impact_type="sideswipe", striker="both", relative_heading=5))
+    assert standing_other.grade == "full"
+
+
+def test_verdict_fields_make_a_valid_verdict_message(judge):
+    payload = samples.minor_vs_major()
+    fields = judge.judge(payload).verdict_fields()
+    message = {"schema": "road/verdict", "version": 1, "collision_id": payload["collision_id"],
+               "scenario": payload["scenario"], "episode": payload["episode"], "step": payload["step"],
+               "backend": "rules", "probabilities": None, "latency_ms": 1.0, "error": None, **fields}
+    validate(message, "road/verdict")
+
+
+def test_the_same_collision_always_gets_the_same_verdict(judge):
+    first = judge.judge(samples.left_turn_vs_oncoming_straight()).to_dict()
+    second = judge.judge(samples.left_turn_vs_oncoming_straight()).to_dict()
+    first.pop("latency_ms"), second.pop("latency_ms")
+    assert json.dumps(first, sort_keys=True, default=str) == json.dumps(second, sort_keys=True, default=str)
+
+
+def test_reasoning_chain_names_scene_standards_facts_fired_and_grade(judge):
+    text = judge.judge(samples.left_turn_vs_oncoming_straight()).explain()
+    for part in ("1. scene: SC-X-LEFT-VS-ONCOMING-STRAIGHT", "2. standards retrieved", "3. facts",
+                 "turn: left | straight", "4. standards that fired", "ego breached R52.i3", "5. grade",
+                 "ego grade full, score 10/10, class primary, ratio 1"):
+        assert part in text
+
+
+@pytest.mark.parametrize("break_it, field", [
+    (lambda p: p["ego"].pop("speed_mps"), "$.ego"),
+    (lambda p: p["other"].__setitem__("region", "parking"), "$.other.region"),
+    (lambda p: p["impact"].__setitem__("type", "t-bone"), "$.impact.type"),
+    (lambda p: p.__setitem__("scenario", "highway"), "$.scenario"),
+])
+def test_malformed_collision_payload_is_rejected_naming_the_field(judge, break_it, field):
+    payload = samples.minor_vs_major()
+    break_it(payload)
+    with pytest.raises(MessageError) as caught:
+        judge.judge(payload)
+    assert caught.value.field == field
+    assert caught.value.schema == "road/collision"
+
+
+def test_unknown_deciding_fact_gives_no_grade(judge):
+    """AHP Art. 67: with a deciding fact unknown and no breach established, no responsibility."""
+    from dataclasses import replace
+
+    from kg.store import MemorySource
+
+    data = copy.deepcopy(judge.source.data)
+    # A variant of the turning rule that needs the indicator, which highway-env does not model.
+    data.standards["R52.i3"] = replace(data.standards["R52.i3"], condition={"eq": ["self.indicator_used", "none"]})
+    verdict = RuleJudge(MemorySource(data)).judge(samples.left_turn_vs_oncoming_straight())
+    assert verdict.grade == "undetermined" and verdict.liability_class is None
+    with pytest.raises(VerdictUndetermined):
+        verdict.verdict_fields()
+
+
+def test_dataset_labeller_entry_points(judge):
+    from kg import judge as judge_module
+
+    labeller = judge_module.in_memory_judge()
+    record = labeller.judge(samples.rear_end()).to_dict()
+    assert record["liability_class"] == "primary" and record["scene"] == "SC-X-REAR-END-APPROACH"
+    assert judge_module.KG_VERSION == "1.0.0"

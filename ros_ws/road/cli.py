@@ -165,21 +165,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _register_optional(sub, benches) -> None:
-    """Command groups that live with their packages (kg/, road_judge_node/, ...)."""
-    import importlib
+    """Command groups that live with their packages (kg/, road_judge_node/, road_policy_node/, ...)."""
+    from kg import cli as kg_cli
+    from road_judge_node import cli as judge_cli
+    from road_policy_node import cli as policy_cli
+    from road_sim_node import equivalence
 
-    for module_name, function, target in (
-        ("kg.cli", "register", sub),
-        ("road_sim_node.equivalence", "register", benches),
-        ("road_policy_node.cli", "register", sub),
-    ):
-        try:
-            module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name and exc.name.startswith(module_name.split(".")[0]):
-                continue
-            raise
-        getattr(module, function)(target)
+    kg_cli.register(sub)
+    judge_cli.register(sub)  # road dataset ...
+    judge = sub.add_parser("judge", help="judge collisions: rules (knowledge graph), train and eval (ViT)")
+    verbs = judge.add_subparsers(dest="verb", required=True, metavar="VERB")
+    kg_cli.register_judge_rules(verbs)
+    judge_cli.register_judge_verbs(verbs)
+    policy_cli.register(sub)
+    equivalence.register(benches)
 
 
 def main(argv: list[str] | None = None) -> int:

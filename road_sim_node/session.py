@@ -39,8 +39,8 @@ class SimConfig:
     """BEV frame width and height [px]."""
     view_m: float = 64.0
     """Side of the square area the BEV frame shows [m]."""
-    frame_history: int = 1
-    """Policy steps of past motion drawn as trails in the BEV frame."""
+    frame_history: int = 3
+    """Policy steps of past motion drawn as trails in the BEV frame (the judge's ViT is trained on 3)."""
     core: str = "stock"
     """Simulation core: stock highway-env hot paths, or ROAD's faster equivalent ones."""
     run_id: str = "road"

@@ -1,0 +1,138 @@
+"""The judge node: verdicts for live collisions, error verdicts for bad input, clear start-up errors."""
+
+import json
+
+import numpy as np
+import pytest
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from std_msgs.msg import String
+
+from msgs_json import codec, topics
+from road.ros_support import image_message, qos
+from road_judge_node.backends import BackendError
+from road_judge_node.node import JudgeNode
+from road_sim_node.node import SimNode
+from road_sim_node.session import SimConfig, SimSession
+from ros_helpers import Probe, spin_until
+
+WATCH = (topics.VERDICT, topics.LIABILITY, topics.OBSERVATION, topics.COLLISION, topics.EPISODE)
+
+
+@pytest.fixture(scope="module")
+def tiny_model(tmp_path_factory):
+    from road_judge_node.train import Trainer
+    from test_classifier import tiny_config, write_synthetic_dataset
+
+    root = tmp_path_factory.mktemp("judge_node")
+    data = write_synthetic_dataset(root / "data")
+    path = root / "judge_intersection.pt"
+    Trainer(tiny_config(), data, path, root / "run", progress=False).run()
+    return path
+
+
+@pytest.fixture(scope="module")
+def collision():
+    from test_session import drive_until_collision
+
+    payload, result = drive_until_collision(SimSession(SimConfig(scenario="intersection", seed=3)), "FASTER")
+    return payload, result.bev
+
+
+def executor_with(*nodes):
+    executor = SingleThreadedExecutor(context=nodes[0].context)
+    for node in nodes:
+        executor.add_node(node)
+    return executor
+
+
+def test_rule_backend_judges_live_collisions_with_articles(ros_context):
+    from kg.testing import shared_store
+
+    store = shared_store()
+    sim = SimNode("road_sim", context=ros_context, parameter_overrides=[Parameter("seed", value=2), Parameter("density", value=2)])
+    judge = JudgeNode("road_judge", context=ros_context, parameter_overrides=[
+        Parameter("backend", value="rules"), Parameter("kg_uri", value=store.uri)])
+    probe = Probe(ros_context, watch=WATCH)
+    executor = executor_with(sim, judge, probe)
+    try:
+        assert spin_until(executor, lambda: probe.action_pub.get_subscription_count() > 0)
+        for episode in range(30):
+            probe.send(command="reset", episode=episode, step=0)
+            assert spin_until(executor, lambda: probe.received[topics.OBSERVATION.name]
+                              and probe.payloads(topics.OBSERVATION)[-1]["episode"] == episode)
+            while (last := probe.payloads(topics.OBSERVATION)[-1])["outcome"] is None:
+                probe.send(command="step", episode=episode, step=last["step"], action=2)
+                assert spin_until(executor, lambda: probe.payloads(topics.OBSERVATION)[-1]["step"] == last["step"] + 1)
+            if last["outcome"] == "crash":
+                break
+        assert last["outcome"] == "crash"
+        assert spin_until(executor, lambda: probe.received[topics.VERDICT.name], timeout_s=30)
+        verdict = probe.payloads(topics.VERDICT)[-1]
+        assert verdict["collision_id"] == last["collision_id"] and verdict["backend"] == "rules"
+        assert verdict["error"] is None, verdict["error"]
+        assert verdict["liability_class"] in ("primary", "shared", "secondary")
+        assert verdict["articles"] and all("Art." in a for a in verdict["articles"])
+        assert spin_until(executor, lambda: probe.received[topics.LIABILITY.name])
+        assert probe.received[topics.LIABILITY.name][-1].data == pytest.approx(verdict["liability_ratio"])
+    finally:
+        executor.shutdown()
+        for node in (probe, judge, sim):
+            node.destroy_node()
+
+
+def test_vit_backend_gives_error_verdicts_for_bad_or_missing_frames_and_stays_up(ros_context, tiny_model, collision):
+    payload, frame = collision
+    judge = JudgeNode("road_judge", context=ros_context, parameter_overrides=[
+        Parameter("backend", value="vit"), Parameter("model_intersection", value=str(tiny_model)),
+        Parameter("scenarios", value=["intersection"]), Parameter("frame_wait_s", value=0.3)])
+    probe = Probe(ros_context, watch=WATCH)
+    bev_pub = probe.create_publisher(type(image_message(frame, payload["bev_stamp"])), topics.BEV.name, qos(topics.BEV))
+    collision_pub = probe.create_publisher(String, topics.COLLISION.name, qos(topics.COLLISION))
+    executor = executor_with(judge, probe)
+    verdicts = probe.received[topics.VERDICT.name]
+
+    def judge_case(collision_id, image):
+        stamp = {"sec": 100 + len(verdicts), "nanosec": 0}
+        if image is not None:
+            bev_pub.publish(image_message(image, stamp) if isinstance(image, np.ndarray) else image(stamp))
+        case = {**payload, "collision_id": collision_id, "bev_stamp": stamp}
+        collision_pub.publish(String(data=json.dumps({"schema": "road/collision", "version": 1, **case})))
+        count = len(verdicts)
+        assert spin_until(executor, lambda: len(verdicts) > count, timeout_s=10)
+        return codec.decode(verdicts[-1].data, "road/verdict")
+
+    try:
+        assert spin_until(executor, lambda: collision_pub.get_subscription_count() > 0 and bev_pub.get_subscription_count() > 0)
+
+        def mono(stamp):
+            msg = image_message(frame, stamp)
+            msg.encoding = "mono8"
+            return msg
+
+        bad_encoding = judge_case("t/0/1", mono)
+        assert bad_encoding["error"] and "encoding is 'mono8'" in bad_encoding["error"]
+        small = judge_case("t/1/1", np.zeros((64, 64, 3), np.uint8))
+        assert small["error"] and "(64, 64, 3)" in small["error"]
+        missing = judge_case("t/2/1", None)
+        assert missing["error"] and "no BEV frame with stamp" in missing["error"]
+        assert missing["liability_class"] is None and missing["liability_ratio"] is None
+        good = judge_case("t/3/1", frame)
+        assert good["error"] is None and good["backend"] == "vit"
+        assert good["liability_class"] in ("primary", "shared", "secondary")
+        assert sum(good["probabilities"].values()) == pytest.approx(1.0, abs=1e-4)
+        assert judge.errors == 3 and judge.verdicts == 1
+    finally:
+        executor.shutdown()
+        probe.destroy_node()
+        judge.destroy_node()
+
+
+@pytest.mark.parametrize("content", [None, b"\x00 not a checkpoint"])
+def test_missing_or_corrupt_model_stops_start_up_naming_the_file(ros_context, tmp_path, content):
+    path = tmp_path / "judge_intersection.pt"
+    if content is not None:
+        path.write_bytes(content)
+    with pytest.raises(BackendError, match=str(path)):
+        JudgeNode("road_judge", context=ros_context, parameter_overrides=[
+            Parameter("model_intersection", value=str(path)), Parameter("scenarios", value=["intersection"])])

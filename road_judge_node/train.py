@@ -291,6 +291,7 @@ class Trainer:
         self.rng = np.random.default_rng(config.seed)
         self._load_data()
         self.run_dir.mkdir(parents=True, exist_ok=True)
+        self.out.parent.mkdir(parents=True, exist_ok=True)
         model = clf.build_model(config.resolved_model()).to(self.device)
         optimizer = torch.optim.AdamW(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
         steps_per_epoch = int(np.ceil(len(self.train_x) / config.batch_size))
@@ -300,7 +301,7 @@ class Trainer:
             if step < warmup_steps:
                 return 0.1 + 0.9 * step / max(1, warmup_steps)
             progress = (step - warmup_steps) / max(1, total_steps - warmup_steps)
-            return 0.02 + 0.98 * 0.5 * (1 + np.cos(np.pi * min(1.0, progress)))
+            return float(0.02 + 0.98 * 0.5 * (1 + np.cos(np.pi * min(1.0, progress))))  # plain float: last.pt loads weights_only
 
         scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, schedule)
         start_epoch, history, best = self._resume_state(model, optimizer, scheduler)

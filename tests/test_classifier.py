@@ -1,0 +1,168 @@
+"""ViT judge: a one-epoch train on a tiny synthetic dataset, the checkpoint contract, model-file errors."""
+
+import json
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+import torch
+
+from road_judge_node import classifier as clf
+from road_judge_node import dataset
+from road_judge_node.classifier import CLASSES, LiabilityClassifier, ModelFileError
+from road_judge_node.train import TrainConfig, Trainer, metrics_of
+
+FRAME = 256
+TINY_MODEL = {"img_size": 32, "patch_size": 8, "embed_dim": 32, "depth": 1, "num_heads": 2, "num_classes": 3}
+
+
+def synthetic_frame(label: int, rng) -> np.ndarray:
+    """A frame whose class shows as the colour of a centre square (learnable in a few steps)."""
+    frame = np.full((FRAME, FRAME, 3), 60, np.uint8)
+    colour = [(0, 220, 0), (70, 110, 235), (235, 235, 235)][label]
+    frame[96:160, 96:160] = colour
+    frame += rng.integers(0, 20, size=frame.shape, dtype=np.uint8)
+    return frame
+
+
+def write_synthetic_dataset(directory: Path, count: int = 48) -> Path:
+    """A dataset directory in the generator's format, without simulating (fast)."""
+    rng = np.random.default_rng(0)
+    (directory / dataset.IMAGES).mkdir(parents=True)
+    config = dataset.DatasetConfig(scenario="intersection", seed=3, collisions=count, labeller="provisional")
+    manifest = {"format": dataset.FORMAT, "config": vars(config), "labeller": {"name": "synthetic", "version": "0"}}
+    dataset.atomic_write_json(directory / dataset.MANIFEST, manifest)
+    lines, seed, episode = [], 0, 0
+    needed = {"train": count * 3 // 4, "val": count // 8, "test": count // 8}
+    while any(needed.values()):
+        seed += 1
+        split = dataset.split_of(seed)
+        if needed[split] == 0:
+            continue
+        needed[split] -= 1
+        label = episode % 3
+        image = f"{dataset.IMAGES}/{episode:07d}.png"
+        ok, png = cv2.imencode(".png", synthetic_frame(label, rng))
+        (directory / image).write_bytes(png.tobytes())
+        lines.append({"episode": episode, "seed": seed, "split": split, "outcome": "crash", "notes": [],
+                      "sample": {"image": image, "image_sha256": str(episode), "label": CLASSES[label],
+                                 "verdict": {"liability_class": CLASSES[label]}, "collision": {},
+                                 "behaviour": "synthetic", "episode_seed": seed}})
+        episode += 1
+    (directory / dataset.EPISODES).write_text("".join(json.dumps(line) + "\n" for line in lines))
+    dataset._finish_manifest(directory, manifest, lines)
+    return directory
+
+
+def tiny_config(epochs: int = 1) -> TrainConfig:
+    config = TrainConfig(epochs=epochs, batch_size=16, warmup_epochs=0, lr=3e-3)
+    config.input.update({"crop_px": 128, "input_px": 32})
+    config.model = dict(TINY_MODEL)
+    return config
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    root = tmp_path_factory.mktemp("judge")
+    data = write_synthetic_dataset(root / "data")
+    model_path = root / "models" / "judge_intersection.pt"
+    result = Trainer(tiny_config(), data, model_path, root / "run", progress=False).run()
+    return data, model_path, root, result
+
+
+def test_checkpoint_loads_with_weights_only_and_carries_metadata(trained):
+    data, model_path, _, _ = trained
+    document = torch.load(model_path, weights_only=True)
+    assert document["format"] == clf.CHECKPOINT_FORMAT
+    metadata = document["metadata"]
+    assert metadata["classes"] == list(CLASSES)
+    assert metadata["scenario"] == "intersection"
+    assert metadata["input"]["frame_size"] == FRAME and metadata["input"]["input_px"] == 32
+    assert metadata["dataset"]["hash"] == dataset.load_manifest(data)["dataset_hash"]
+    assert metadata["metrics"]["val"]["accuracy"] is not None
+    assert metadata["made_by"]["command"]
+    manifest = json.loads(model_path.with_name("judge_intersection.manifest.json").read_text())
+    from road_judge_node.train import sha256_file
+
+    assert manifest["sha256"] == sha256_file(model_path)
+    assert model_path.with_name("judge_intersection.curves.png").is_file()
+
+
+def test_loaded_classifier_predicts_one_frame(trained):
+    _, model_path, _, _ = trained
+    judge = LiabilityClassifier.load(model_path)
+    liability_class, probabilities = judge.predict(synthetic_frame(1, np.random.default_rng(5)))
+    assert liability_class in CLASSES
+    assert set(probabilities) == set(CLASSES)
+    assert abs(sum(probabilities.values()) - 1.0) < 1e-5
+    assert liability_class == max(probabilities, key=probabilities.get)
+    assert judge.metadata["input"]["frame_size"] == FRAME
+
+
+def test_wrong_frame_shape_is_a_value_error_naming_the_shape(trained):
+    judge = LiabilityClassifier.load(trained[1])
+    with pytest.raises(ValueError, match=r"\(128, 128, 3\)"):
+        judge.predict(np.zeros((128, 128, 3), np.uint8))
+    with pytest.raises(ValueError, match="float32"):
+        judge.predict(np.zeros((FRAME, FRAME, 3), np.float32))
+
+
+def test_training_resumes_from_the_last_epoch(trained):
+    data, model_path, root, first = trained
+    assert len(first["history"]) == 1
+    result = Trainer(tiny_config(epochs=2), data, model_path, root / "run", progress=False).run()
+    assert [h["epoch"] for h in result["history"]] == [0, 1]
+    assert result["history"][0] == first["history"][0]  # the first epoch was not re-run
+
+
+def test_evaluate_writes_report_and_confusion_png(trained):
+    from road_judge_node.evaluate import evaluate
+
+    data, model_path, root, _ = trained
+    result = evaluate(model_path, data, "test", root / "report" / "eval", progress=False)
+    assert result["metrics"]["samples"] == len(dataset.load_samples(data, "test"))
+    assert (root / "report" / "eval.confusion.png").is_file()
+    assert "weighted F1" in (root / "report" / "eval.md").read_text()
+    assert result["held_out"] is True and result["separate_seed"] is False
+
+
+def test_missing_model_file_names_the_file(tmp_path):
+    missing = tmp_path / "nope.pt"
+    with pytest.raises(ModelFileError, match="nope.pt"):
+        LiabilityClassifier.load(missing)
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "foreign"])
+def test_corrupt_model_file_names_the_file(trained, tmp_path, damage):
+    bad = tmp_path / f"judge_{damage}.pt"
+    if damage == "garbage":
+        bad.write_bytes(b"not a checkpoint at all")
+    elif damage == "truncated":
+        data = trained[1].read_bytes()
+        bad.write_bytes(data[: len(data) // 2])
+    else:
+        torch.save({"weights": torch.zeros(3)}, bad)
+    with pytest.raises(ModelFileError, match=f"judge_{damage}.pt"):
+        LiabilityClassifier.load(bad)
+
+
+def test_weights_that_do_not_fit_the_spec_are_reported(trained, tmp_path):
+    document = torch.load(trained[1], weights_only=True)
+    document["metadata"]["model"]["embed_dim"] = 48
+    bad = tmp_path / "judge_mismatch.pt"
+    torch.save(document, bad)
+    with pytest.raises(ModelFileError, match="judge_mismatch.pt.*do not fit"):
+        LiabilityClassifier.load(bad)
+
+
+def test_weighted_metrics_match_a_hand_computed_example():
+    labels = np.array([0, 0, 0, 1, 2, 2])
+    predictions = np.array([0, 0, 1, 1, 2, 0])
+    metrics = metrics_of(labels, predictions)
+    assert metrics["accuracy"] == pytest.approx(4 / 6)
+    assert metrics["per_class"]["primary"]["recall"] == pytest.approx(2 / 3)
+    assert metrics["per_class"]["shared"]["precision"] == pytest.approx(1 / 2)
+    f1 = {"primary": 2 / 3, "shared": 2 / 3, "secondary": 2 / 3}
+    assert metrics["weighted_f1"] == pytest.approx(sum(f1[c] * w for c, w in zip(CLASSES, (3 / 6, 1 / 6, 2 / 6))))
+    assert metrics["confusion"] == [[2, 1, 0], [0, 1, 0], [1, 0, 1]]

@@ -1,0 +1,186 @@
+"""Collision dataset generator: content, kill-and-resume without loss or duplicates, leak-free splits."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from road_judge_node import dataset
+from road_judge_node.dataset import CLASSES, DatasetConfig, DatasetError
+
+REPO = Path(__file__).resolve().parents[1]
+COLLISIONS = 5
+
+
+def small_config(**overrides) -> DatasetConfig:
+    # The provisional labeller keeps these tests independent of the KG's content; the KG's own
+    # labelling is checked in test_kg_labeller_labels_generated_collisions.
+    values = {"scenario": "roundabout", "seed": 11, "collisions": COLLISIONS, "labeller": "provisional"}
+    values.update(overrides)
+    return DatasetConfig(**values)
+
+
+def comparable_lines(directory: Path) -> list[dict]:
+    """Episode lines without wall-clock stamps (everything else is deterministic)."""
+    lines = dataset.read_episode_lines(directory / dataset.EPISODES)
+    for line in lines:
+        if line["sample"] is not None:
+            line["sample"]["collision"].pop("bev_stamp")
+    return lines
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("reference")
+    dataset.generate(small_config(), out, progress=False)
+    return out
+
+
+def test_generate_writes_labelled_records_and_frames(reference):
+    manifest = dataset.load_manifest(reference)
+    samples = dataset.load_samples(reference)
+    assert manifest["samples"] == len(samples) == COLLISIONS
+    assert manifest["labeller"]["name"] == "provisional"
+    assert manifest["dataset_hash"] == dataset.dataset_hash(reference)
+    for sample in samples:
+        assert sample["label"] in CLASSES
+        assert Path(sample["image_path"]).is_file()
+        assert sample["collision"]["schema"] == "road/collision"
+        assert {"verdict", "behaviour", "episode_seed", "image_sha256"} <= set(sample)
+    table = (reference / dataset.COUNTS_TABLE).read_text()
+    assert table.startswith("| roundabout | train | val | test | total |")
+    assert f"| all | " in table and f"| {COLLISIONS} |" in table
+
+
+def test_collision_payloads_validate(reference):
+    from msgs_json import codec
+
+    for sample in dataset.load_samples(reference):
+        codec.validate(sample["collision"], "road/collision")
+
+
+def test_episode_plans_vary_and_are_deterministic():
+    config = small_config(scenario="intersection")
+    plans = [dataset.plan_episode(config, k) for k in range(60)]
+    assert plans == [dataset.plan_episode(config, k) for k in range(60)]
+    assert {p.behaviour for p in plans} == set(dataset.BEHAVIOUR_WEIGHTS)
+    assert len({p.ego_origin for p in plans}) == 4 and len({p.ego_turn for p in plans}) == 3
+    assert len({p.density for p in plans}) > 1
+    other_seed = [dataset.plan_episode(small_config(scenario="intersection", seed=12), k).seed for k in range(60)]
+    assert not {p.seed for p in plans} & set(other_seed)
+
+
+def test_splits_follow_the_episode_seed_without_leakage():
+    seeds = range(20000)
+    splits = {seed: dataset.split_of(seed) for seed in seeds}
+    assert all(dataset.split_of(seed) == splits[seed] for seed in range(0, 20000, 97))  # stable
+    shares = {name: sum(1 for s in splits.values() if s == name) / len(splits) for name in dataset.SPLITS}
+    for name, fraction in dataset.SPLIT_FRACTIONS.items():
+        assert abs(shares[name] - fraction) < 0.02
+
+
+def test_samples_of_a_dataset_are_split_by_their_episode_seed(reference):
+    by_split = {name: dataset.load_samples(reference, name) for name in dataset.SPLITS}
+    seeds = {name: {s["episode_seed"] for s in samples} for name, samples in by_split.items()}
+    assert not (seeds["train"] & seeds["val"] or seeds["train"] & seeds["test"] or seeds["val"] & seeds["test"])
+    for name, samples in by_split.items():
+        assert all(dataset.split_of(s["episode_seed"]) == name for s in samples)
+
+
+def test_interrupted_run_resumes_exactly(reference, tmp_path):
+    out = tmp_path / "resumed"
+    dataset.generate(small_config(), out, progress=False, max_episodes=4)  # stops as a kill would
+    lines = dataset.read_episode_lines(out / dataset.EPISODES)
+    assert 0 < len(lines) < len(dataset.read_episode_lines(reference / dataset.EPISODES))
+    with open(out / dataset.EPISODES, "ab") as handle:  # a torn line, as SIGKILL mid-write leaves
+        handle.write(b'{"episode": 4, "seed": 1, "spl')
+    dataset.generate(small_config(), out, progress=False)
+    assert comparable_lines(out) == comparable_lines(reference)
+    assert dataset.load_manifest(out)["dataset_hash"] == dataset.load_manifest(reference)["dataset_hash"]
+
+
+def test_sigkilled_process_resumes_without_loss_or_duplicates(reference, tmp_path):
+    out = tmp_path / "killed"
+    command = [sys.executable, "-m", "road_judge_node.cli", "dataset", "generate", "--scenario", "roundabout",
+               "--collisions", str(COLLISIONS), "--seed", "11", "--out", str(out), "--labeller", "provisional",
+               "--quiet"]
+    process = subprocess.Popen(command, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    episodes = out / dataset.EPISODES
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and process.poll() is None:
+        if episodes.exists() and episodes.read_bytes().count(b"\n") >= 2:
+            break
+        time.sleep(0.05)
+    killed = process.poll() is None
+    if killed:
+        process.send_signal(signal.SIGKILL)
+    process.wait(timeout=30)
+    assert killed, f"generator finished before it could be killed: {process.stderr.read().decode()[-500:]}"
+    dataset.generate(small_config(), out, progress=False)
+    lines = comparable_lines(out)
+    assert [line["episode"] for line in lines] == list(range(len(lines)))  # no gap, no duplicate
+    assert lines == comparable_lines(reference)
+    images = sorted(p.name for p in (out / dataset.IMAGES).iterdir() if not p.name.startswith("."))
+    assert images == sorted(Path(s["image"]).name for s in dataset.load_samples(out))
+
+
+def test_two_workers_give_the_same_dataset(reference, tmp_path):
+    out = tmp_path / "workers"
+    dataset.generate(small_config(), out, workers=2, progress=False)
+    assert comparable_lines(out) == comparable_lines(reference)
+
+
+def test_resume_with_other_options_is_refused(reference, tmp_path):
+    out = tmp_path / "other"
+    dataset.generate(small_config(collisions=1), out, progress=False)
+    with pytest.raises(DatasetError, match="config.frame_history"):
+        dataset.generate(small_config(frame_history=1), out, progress=False)
+
+
+def test_a_larger_target_grows_the_dataset(tmp_path):
+    out = tmp_path / "grow"
+    dataset.generate(small_config(collisions=2), out, progress=False)
+    first = comparable_lines(out)
+    dataset.generate(small_config(collisions=3), out, progress=False)
+    assert comparable_lines(out)[: len(first)] == first
+    assert dataset.load_manifest(out)["samples"] == 3
+
+
+def test_relabel_replaces_labels_and_records_the_labeller(reference, tmp_path):
+    import shutil
+
+    copy = tmp_path / "relabel"
+    shutil.copytree(reference, copy)
+
+    class AlwaysShared:
+        name, version = "test-shared", "1"
+
+        def label(self, collision):
+            return {"liability_class": "shared", "liability_ratio": 0.5, "grade": "equal", "standards": ["X"]}
+
+    manifest = dataset.relabel(copy, labeller=AlwaysShared(), progress=False)
+    assert manifest["labeller"] == {"name": "test-shared", "version": "1"}
+    assert {s["label"] for s in dataset.load_samples(copy)} == {"shared"}
+    assert manifest["dataset_hash"] != dataset.load_manifest(reference)["dataset_hash"]
+
+
+def test_unreadable_manifest_is_named(tmp_path):
+    (tmp_path / dataset.MANIFEST).write_text("{not json")
+    with pytest.raises(DatasetError, match="manifest.json"):
+        dataset.load_samples(tmp_path)
+
+
+def test_kg_labeller_labels_generated_collisions(reference):
+    pytest.importorskip("kg.judge", reason="the KG rule backend (issue 3) is not in this tree yet")
+    labeller = dataset.KgLabeller()
+    assert labeller.version.startswith(f"{__import__('kg.judge').judge.KG_VERSION}+data.")
+    for sample in dataset.load_samples(reference):
+        verdict = dataset.label_collision(labeller, sample["collision"])
+        assert verdict["liability_class"] in (*CLASSES, None)
+        if verdict["liability_class"] is not None:
+            assert verdict["articles"], "a KG verdict cites its articles"

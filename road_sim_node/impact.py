@@ -18,6 +18,9 @@ from highway_env import utils
 from road_sim_node import geometry
 
 CONFLICT_REGIONS = ("junction", "ring")
+LANE_CHANGE_S = 1.0
+"""highway-env moves ``lane_index`` to the target lane at the midline, usually the moment of impact:
+a change counts as in progress for this long after that switch."""
 
 
 @dataclass
@@ -27,6 +30,10 @@ class VehicleRecord:
     destination: str | None
     track: deque
     entered_conflict_zone_s: float | None = None
+    lane_index: tuple | None = None
+    lane_change_from: tuple | None = None
+    """Lane left by the last change to another lane of the same road, and when (s)."""
+    lane_change_at_s: float | None = None
 
 
 @dataclass
@@ -94,6 +101,11 @@ class FrameObserver:
         for vehicle in self.env.road.vehicles:
             record = self._record(vehicle)
             record.track.append(self._state(vehicle))
+            lane_index = vehicle.lane_index
+            previous = record.lane_index
+            if previous is not None and previous != lane_index and previous[:2] == lane_index[:2]:
+                record.lane_change_from, record.lane_change_at_s = previous, now
+            record.lane_index = lane_index
             in_zone = geometry.region(scenario, vehicle.lane_index) in CONFLICT_REGIONS
             if in_zone and record.entered_conflict_zone_s is None:
                 record.entered_conflict_zone_s = now
@@ -143,9 +155,20 @@ class FrameObserver:
         lane_index = tuple(vehicle.lane_index)
         region = geometry.region(scenario, lane_index)
         target = getattr(vehicle, "target_lane_index", None)
-        lane_changing = bool(
+        heading_for_other_lane = bool(
             target is not None and tuple(target[:2]) == lane_index[:2] and target[2] != lane_index[2]
         )
+        recently_switched = (
+            record.lane_change_from is not None and record.lane_change_from[:2] == lane_index[:2]
+            and self.time_s - record.lane_change_at_s <= LANE_CHANGE_S
+        )
+        lane_changing = heading_for_other_lane or recently_switched
+        if heading_for_other_lane:
+            change_from = lane_index
+        elif recently_switched:
+            change_from = record.lane_change_from
+        else:
+            change_from = None
         return {
             "id": record.vehicle_id,
             "kind": kind,
@@ -166,6 +189,7 @@ class FrameObserver:
             "in_conflict_zone": region in CONFLICT_REGIONS,
             "entered_conflict_zone_s": record.entered_conflict_zone_s,
             "lane_changing": lane_changing,
+            "lane_change_from_lane_index": None if change_from is None else [change_from[0], change_from[1], int(change_from[2])],
             "target_lane_index": None if target is None else [target[0], target[1], int(target[2])],
             "distance_to_conflict_zone_m": self._distance_to_conflict_zone(vehicle, region),
             "track": [list(state) for state in record.track],

@@ -97,3 +97,13 @@ def test_same_seed_same_episode():
         return np.array(positions)
 
     assert np.array_equal(run(), run())
+
+
+def test_a_lane_change_in_progress_is_reported_with_the_lane_being_left():
+    from road_sim_node import staging
+
+    collision = staging.ring_lane_change_into_occupied_lane()
+    ego = collision["ego"]
+    assert ego["lane_changing"] and collision["other"]["lane_changing"] is False
+    assert ego["lane_change_from_lane_index"][:2] == ego["lane_index"][:2]
+    assert collision["impact"]["type"] == "sideswipe" and collision["impact"]["striker"] == "ego"

@@ -17,9 +17,11 @@ $(STAMP): requirements.txt requirements.lock pyproject.toml
 venv: $(STAMP)
 
 demo: venv
+	$(BIN)/road kg load
 	$(BIN)/road demo
 
 test: venv
+	$(BIN)/road kg validate
 	$(BIN)/python -m pytest -q
 
 bench: venv

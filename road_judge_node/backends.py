@@ -46,26 +46,42 @@ class VitBackend:
 
 
 class RulesBackend:
+    """The rule judge over the knowledge graph; ``kg_uri``: None = the embedded FalkorDB over Bolt,
+    'bolt://...' = a user's server, 'memory' = the same KG files and inference without a server
+    (for many judges at once, e.g. parallel training processes)."""
+
     name = "rules"
     needs_frame = False
+    _shared: dict = {}
+    """One connection per KG location and process: several judge nodes in one process (one per
+    simulator namespace) share it, and the embedded server's data directory allows one owner."""
 
     def __init__(self, kg_uri: str | None = None):
         try:
             from kg.judge import RuleJudge
         except ImportError as exc:
             raise BackendError(f"the rule backend needs the knowledge graph package: {exc}") from exc
-        try:
-            self.judge_impl = RuleJudge.connect(kg_uri)
-        except Exception as exc:  # the KG store raises its own connection errors
-            raise BackendError(f"cannot reach the knowledge graph ({kg_uri or 'embedded FalkorDB'}): {exc}") from exc
+        self.key = kg_uri or "embedded"
+        if self.key not in self._shared:
+            try:
+                judge = RuleJudge.in_memory() if kg_uri == "memory" else RuleJudge.connect(kg_uri)
+            except Exception as exc:  # the KG store raises its own connection and not-loaded errors
+                raise BackendError(f"cannot reach the knowledge graph ({kg_uri or 'embedded FalkorDB'}): {exc}") from exc
+            self._shared[self.key] = [judge, 0]
+        self._shared[self.key][1] += 1
+        self.judge_impl = self._shared[self.key][0]
 
     def judge(self, collision: dict, frame: np.ndarray | None) -> dict:
         return self.judge_impl.judge(collision).verdict_fields()
 
     def close(self) -> None:
-        close = getattr(self.judge_impl, "close", None)
-        if close:
-            close()
+        entry = self._shared.get(self.key)
+        if entry is None:
+            return
+        entry[1] -= 1
+        if entry[1] == 0:
+            del self._shared[self.key]
+            entry[0].close()
 
 
 def default_model_path(scenario: str) -> str:

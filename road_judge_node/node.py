@@ -41,7 +41,8 @@ class JudgeNode(Node):
             description="scenarios to load ViT models for", **read_only)).value
         device = self.declare_parameter("device", "cpu", ParameterDescriptor(description="torch device of the ViT", **read_only)).value
         kg_uri = self.declare_parameter("kg_uri", "", ParameterDescriptor(
-            description="rules backend: bolt:// URI of a Neo4j/FalkorDB server ('' = start the embedded FalkorDB)", **read_only)).value
+            description="rules backend: bolt:// URI of a Neo4j/FalkorDB server ('' = start the embedded FalkorDB, "
+                        "'memory' = the KG files without a server)", **read_only)).value
         explain = self.declare_parameter("explain_with_rules", False, ParameterDescriptor(
             description="vit backend: also run the rules on the event's facts and attach their grade and cited "
                         "articles as the verdict's explanation (the ViT alone decides the ratio)", **read_only)).value

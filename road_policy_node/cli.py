@@ -24,6 +24,8 @@ def _train_args(parser) -> None:
     parser.add_argument("--n-steps", type=int, default=defaults.n_steps, help="rollout length per update, all simulators (Table 3: 4096)")
     parser.add_argument("--learning-rate", type=float, default=defaults.learning_rate)
     parser.add_argument("--checkpoint-every", type=int, default=defaults.checkpoint_every)
+    parser.add_argument("--kg-uri", default=defaults.kg_uri,
+                        help="rule backend's KG: '' embedded FalkorDB (default), bolt://..., or memory")
     parser.add_argument("--out", type=Path, required=True, help="run directory (re-use it to resume)")
 
 

@@ -73,7 +73,9 @@ def run_experiment(scenario: str, seeds: int, steps: int, out: Path, parallel: i
             continue
         train_commands.append((f"train {reward} seed {seed}", road + [
             "policy", "train", "--scenario", scenario, "--reward", reward, "--seed", str(seed), "--total-steps", str(steps),
-            "--sims", str(sims), "--core", core, "--backend", backend, "--n-steps", str(n_steps), "--out", str(run_dir)],
+            "--sims", str(sims), "--core", core, "--backend", backend, "--n-steps", str(n_steps), "--out", str(run_dir),
+            # parallel processes cannot share the embedded server's directory: rules from the KG files
+            "--kg-uri", "memory" if parallel > 1 else ""],
             run_dir / "train.log"))
     _run_parallel(train_commands, parallel)
     eval_commands = []

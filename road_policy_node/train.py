@@ -61,6 +61,9 @@ class TrainConfig:
     """How long a crash step waits for the judge before falling back to the rules."""
     density: float = 1.0
     """Traffic density of the simulators."""
+    kg_uri: str = ""
+    """Rule backend's knowledge graph: '' embedded FalkorDB, bolt://..., or 'memory' (no server; for
+    several training processes at once, since the embedded server's directory has one owner)."""
 
 
 def _domain_env() -> dict:
@@ -131,7 +134,8 @@ def build_graph_env(config: TrainConfig, namespaces: list[str], stack: ExitStack
     judges = []
     for namespace in namespaces:
         judge = JudgeNode("road_judge", namespace=namespace, context=context, parameter_overrides=[
-            Parameter("backend", value=backend), Parameter("scenarios", value=[config.scenario])])
+            Parameter("backend", value=backend), Parameter("scenarios", value=[config.scenario]),
+            Parameter("kg_uri", value=config.kg_uri)])
         stack.callback(judge.destroy_node)
         judges.append(judge)
     env = GraphVecEnv(config.scenario, namespaces, RewardConfig(mode=reward_mode),

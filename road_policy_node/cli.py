@@ -44,7 +44,7 @@ def cmd_evaluate(args) -> int:
     from road_policy_node.evaluate import evaluate, print_result
 
     result = evaluate(args.policy, args.scenario, args.episodes, seed=args.seed, sims=args.sims,
-                      backend=args.backend, core=args.core, progress=not args.json)
+                      backend=args.backend, core=args.core, progress=not args.json, kg_uri=args.kg_uri)
     print_result(result, args.json)
     if args.output:
         from road_policy_node.train import _write_json_atomic
@@ -84,6 +84,7 @@ def register(subparsers) -> None:
     evaluate.add_argument("--sims", type=int, default=2)
     evaluate.add_argument("--backend", choices=["auto", "vit", "rules"], default="auto")
     evaluate.add_argument("--core", choices=["stock", "fast"], default="stock")
+    evaluate.add_argument("--kg-uri", default="", help="rule backend's KG: '' embedded FalkorDB, bolt://..., or memory")
     evaluate.add_argument("--json", action="store_true", help="print the result as JSON")
     evaluate.add_argument("--output", help="also write the result as JSON to this file")
     evaluate.set_defaults(func=cmd_evaluate)

@@ -85,6 +85,7 @@ def run_experiment(scenario: str, seeds: int, steps: int, out: Path, parallel: i
             eval_commands.append((f"evaluate {reward} seed {seed}", road + [
                 "evaluate", "--policy", str(run_dir / "policy.pt"), "--scenario", scenario, "--episodes", str(episodes),
                 "--seed", "5000", "--sims", str(sims), "--core", core, "--backend", backend, "--json",
+                "--kg-uri", "memory" if parallel > 1 else "",
                 "--output", str(run_dir / "evaluation.json")], run_dir / "evaluate.log"))
     _run_parallel(eval_commands, parallel)
     return write_table(scenario, out, seeds, steps, episodes)

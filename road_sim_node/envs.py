@@ -18,6 +18,7 @@ from highway_env.envs.intersection_env import IntersectionEnv
 from highway_env.envs.roundabout_env import RoundaboutEnv
 from highway_env.road.regulation import RegulatedRoad
 from highway_env.road.road import Road
+from highway_env.vehicle.behavior import IDMVehicle
 
 from road_sim_node import geometry
 from road_sim_node.impact import FrameObserver
@@ -75,6 +76,13 @@ class ObservedEnvMixin:
         return int(self.config["simulation_frequency"] // self.config["policy_frequency"])
 
 
+class IntersectionTraffic(IDMVehicle):
+    """The intersection's traffic class. highway-env tunes intersection traffic by assigning class
+    attributes (DISTANCE_WANTED, COMFORT_ACC_*) to ``other_vehicles_type``, which lasts for the whole
+    process: on IDMVehicle itself that would change every roundabout run after an intersection run.
+    A class of its own keeps each scenario the same whatever ran before it in the process."""
+
+
 class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
     SCENARIO = "intersection"
 
@@ -83,6 +91,7 @@ class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
         config = super().default_config()
         config.update(
             {
+                "other_vehicles_type": utils.get_class_path(IntersectionTraffic),
                 "ego_origin": "south",  # arm the ego starts on: south | west | north | east
                 "ego_turn": "random",  # left | straight | right | random
                 "offroad_terminal": True,

@@ -107,3 +107,15 @@ def test_a_lane_change_in_progress_is_reported_with_the_lane_being_left():
     assert ego["lane_changing"] and collision["other"]["lane_changing"] is False
     assert ego["lane_change_from_lane_index"][:2] == ego["lane_index"][:2]
     assert collision["impact"]["type"] == "sideswipe" and collision["impact"]["striker"] == "ego"
+
+
+def test_intersection_traffic_tuning_does_not_leak_into_other_scenarios():
+    from highway_env.vehicle.behavior import IDMVehicle
+
+    from road_sim_node.envs import IntersectionTraffic
+
+    stock_distance = IDMVehicle.DISTANCE_WANTED
+    session = SimSession(SimConfig(scenario="intersection", seed=1))
+    session.reset(0)
+    assert IntersectionTraffic.DISTANCE_WANTED == 7  # highway-env's intersection tuning, on its own class
+    assert IDMVehicle.DISTANCE_WANTED == stock_distance != 7

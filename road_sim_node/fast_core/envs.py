@@ -14,7 +14,7 @@ from highway_env.envs.common.observation import KinematicObservation
 from road_sim_node.envs import RoadIntersectionEnv, RoadRoundaboutEnv
 from road_sim_node.fast_core.observation import FastDiscreteMetaAction, FastKinematicObservation
 from road_sim_node.fast_core.road import accelerate_road
-from road_sim_node.fast_core.vehicles import FAST_VEHICLE_PATHS, FastIDMVehicle
+from road_sim_node.fast_core.vehicles import FAST_VEHICLE_PATHS
 
 
 class FastEnvMixin:
@@ -23,7 +23,8 @@ class FastEnvMixin:
     @classmethod
     def default_config(cls) -> dict:
         config = super().default_config()
-        config["other_vehicles_type"] = utils.get_class_path(FastIDMVehicle)
+        path = config["other_vehicles_type"]
+        config["other_vehicles_type"] = FAST_VEHICLE_PATHS.get(path, path)
         return config
 
     def define_spaces(self) -> None:

@@ -17,6 +17,7 @@ from highway_env.vehicle.behavior import IDMVehicle
 from highway_env.vehicle.controller import ControlledVehicle, MDPVehicle
 from highway_env.vehicle.kinematics import Vehicle
 
+from road_sim_node.envs import IntersectionTraffic
 from road_sim_node.fast_core.lanes import wrap_to_pi
 
 _arctan = np.arctan
@@ -192,8 +193,13 @@ class FastMDPVehicle(FastVehicleMixin, MDPVehicle):
         self._kinematic_step(dt)
 
 
+class FastIntersectionTraffic(FastIDMVehicle, IntersectionTraffic):
+    """Fast twin of the intersection's own traffic class (see ``road_sim_node.envs.IntersectionTraffic``)."""
+
+
 FAST_VEHICLE_PATHS = {
     utils.get_class_path(IDMVehicle): utils.get_class_path(FastIDMVehicle),
+    utils.get_class_path(IntersectionTraffic): utils.get_class_path(FastIntersectionTraffic),
 }
 """Stock ``other_vehicles_type`` class paths and the fast class that replaces each."""
 

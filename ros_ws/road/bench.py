@@ -1,7 +1,8 @@
-"""``road bench sim``: what the graph costs on top of highway-env, measured in one run.
+"""``road bench sim``: what the fast core gains and what the graph costs, measured in one run.
 
-The same work three ways: (1) the environment alone, (2) the ROS-free session (impact capture,
-BEV rendering, JSON payloads), (3) the sim node in its own process driven over DDS by this process,
+The same work four ways: (1) the environment alone on the stock core and (2) on the fast core,
+(3) the ROS-free session on the chosen core (impact capture, BEV rendering, JSON payloads), (4) the
+sim node on the chosen core in its own process driven over DDS by this process,
 each action waiting for the observation, the BEV frame and, on a crash, the collision event. Same
 seeds, same action sequence, episodes reset as they end; the first reset (map drawing, imports) is
 not timed.
@@ -16,25 +17,8 @@ import time
 
 import numpy as np
 
-from road_sim_node.session import SimConfig, SimSession, episode_seed, make_env
-
-
-def action_sequence(seed: int, count: int, action_count: int) -> list[int]:
-    return [int(a) for a in np.random.default_rng(seed).integers(0, action_count, size=count)]
-
-
-def measure_raw(config: SimConfig, steps: int) -> float:
-    env = make_env(config)
-    episode = 0
-    env.reset(seed=episode_seed(config.seed, episode))
-    actions = action_sequence(config.seed, steps, env.action_space.n)
-    start = time.perf_counter()
-    for action in actions:
-        _, _, terminated, truncated, _ = env.step(action)
-        if terminated or truncated:
-            episode += 1
-            env.reset(seed=episode_seed(config.seed, episode))
-    return steps / (time.perf_counter() - start)
+from road_sim_node.equivalence import action_sequence, speed
+from road_sim_node.session import SimConfig, SimSession
 
 
 def measure_session(config: SimConfig, steps: int) -> float:
@@ -99,12 +83,15 @@ def bench_sim(args) -> int:
     rows = []
     for scenario in scenarios:
         config = SimConfig(scenario=scenario, seed=args.seed, core=args.core)
-        print(f"[bench sim] {scenario}: {args.steps} steps each, core {args.core} ...", file=sys.stderr, flush=True)
-        raw = measure_raw(config, args.steps)
+        print(f"[bench sim] {scenario}: {args.steps} steps each, graph on the {args.core} core ...", file=sys.stderr, flush=True)
+        stock = speed(scenario, "stock", args.steps, args.seed)
+        fast = speed(scenario, "fast", args.steps, args.seed)
         session = measure_session(config, args.steps)
         graph = measure_graph(config, args.steps)
-        rows.append((scenario, raw, session, graph))
-    print(f"{'scenario':<13} {'core':<6} {'env steps/s':>12} {'session steps/s':>16} {'graph steps/s':>14} {'graph/env':>10}")
-    for scenario, raw, session, graph in rows:
-        print(f"{scenario:<13} {args.core:<6} {raw:>12.1f} {session:>16.1f} {graph:>14.1f} {graph / raw:>10.2f}")
+        rows.append((scenario, stock, fast, session, graph, fast if args.core == "fast" else stock))
+    print(f"{'scenario':<13} {'env stock':>10} {'env fast':>9} {'fast/stock':>10} | {'core':<5} {'session':>8} "
+          f"{'graph':>7} {'graph/env':>9}   (steps/s)")
+    for scenario, stock, fast, session, graph, env in rows:
+        print(f"{scenario:<13} {stock:>10.1f} {fast:>9.1f} {fast / stock:>10.2f} | {args.core:<5} {session:>8.1f} "
+              f"{graph:>7.1f} {graph / env:>9.2f}")
     return 0

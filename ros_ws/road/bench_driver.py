@@ -8,7 +8,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import Image
 
 from msgs_json import topics
-from road.bench import action_sequence
+from road_sim_node.equivalence import action_sequence
 from road.ros_support import MessageGate, qos, stamp_key
 
 

@@ -141,14 +141,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     bench = sub.add_parser("bench", help="benchmarks that print ratios measured in one run")
     benches = bench.add_subparsers(dest="bench", required=True, metavar="BENCH")
-    b_sim = benches.add_parser("sim", help="steps/s of highway-env alone vs driven through the graph",
-                               description="Runs the same episodes (same seeds, same action sequence) three ways: "
-                                           "the environment alone, the ROS-free session (plus impact capture, BEV, JSON), "
-                                           "and the sim node in its own process driven over DDS; prints steps/s and the "
-                                           "graph/raw ratio (goal >= 0.9).")
+    b_sim = benches.add_parser("sim", help="steps/s: stock vs fast core, and highway-env alone vs through the graph",
+                               description="Runs the same episodes (same seeds, same action sequence) as the environment "
+                                           "alone on the stock and on the fast core (their ratio: goal >= 3), as the ROS-free "
+                                           "session (impact capture, BEV, JSON) and as the sim node in its own process driven "
+                                           "over DDS, both on --core; prints steps/s and graph/env (goal >= 0.9).")
     b_sim.add_argument("--scenario", choices=["intersection", "roundabout", "both"], default="both")
     b_sim.add_argument("--steps", type=int, default=300, help="policy steps per measurement (default 300)")
-    b_sim.add_argument("--core", choices=["stock", "fast"], default="stock", help="simulation core of all measurements")
+    b_sim.add_argument("--core", choices=["stock", "fast"], default="stock", help="simulation core of the session and graph runs")
     b_sim.add_argument("--seed", type=int, default=0)
     b_sim.set_defaults(func=cmd_bench_sim)
     b_judge = benches.add_parser("judge", help="ViT latency per collision and collision -> verdict latency over DDS",

@@ -39,17 +39,21 @@ def default_input_spec() -> dict:
         "frame_size": 256,  # [px] side of the rgb8 BEV frame the sim node publishes
         "view_m": 64.0,  # [m] side of the area the frame shows
         "frame_history": 3,  # policy steps of motion trails drawn in the frame
-        "crop_px": 160,  # [px] centre crop kept (the collision is at the ego, the frame's centre): 40 m
-        "input_px": 80,  # [px] side the crop is resized to (2 px per metre)
+        "crop_px": 96,  # [px] centre crop kept (the collision is at the ego, the frame's centre): 24 m
+        "input_px": 48,  # [px] side the crop is resized to (2 px per metre)
         "mean": 0.5,  # pixel normalisation after scaling to [0, 1]
         "std": 0.5,
     }
 
 
-def default_model_spec(input_px: int = 80) -> dict:
-    """timm keyword overrides of ``vit_tiny_patch16_224`` (a small ViT trained from scratch)."""
-    return {"img_size": input_px, "patch_size": 8, "embed_dim": 128, "depth": 5, "num_heads": 4,
-            "num_classes": len(CLASSES)}
+def default_model_spec(input_px: int = 48) -> dict:
+    """timm keyword overrides of ``vit_tiny_patch16_224`` (a small ViT trained from scratch).
+
+    64 tokens of 3 m x 3 m keep a CPU step cheap; average pooling of the tokens instead of a class
+    token learns faster from a few thousand frames.
+    """
+    return {"img_size": input_px, "patch_size": 6, "embed_dim": 96, "depth": 4, "num_heads": 3,
+            "class_token": False, "global_pool": "avg", "num_classes": len(CLASSES)}
 
 
 def build_model(model_spec: dict):

@@ -409,6 +409,32 @@ def dataset_hash(directory: Path) -> str:
 
 
 # --- generation ----------------------------------------------------------------------------
+SIM_SOURCES = ("road_sim_node", "road_policy_node/scripted.py", "msgs_json/schemas")
+"""What decides a collision's frame and payload; hashed into the manifest's sim_version."""
+
+
+def sim_version() -> dict:
+    """A content hash of the simulator code and schemas that made the collisions, plus the git commit.
+
+    Resuming after the simulator changed would mix two simulators in one dataset, so it is refused.
+    """
+    import subprocess
+
+    repo = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for source in SIM_SOURCES:
+        root = repo / source
+        paths = [root] if root.is_file() else sorted(p for p in root.rglob("*") if p.suffix in (".py", ".json"))
+        for path in paths:
+            digest.update(path.relative_to(repo).as_posix().encode() + b"\0" + path.read_bytes())
+    try:
+        commit = subprocess.run(["git", "-C", str(repo), "describe", "--always", "--dirty"], capture_output=True,
+                                text=True, timeout=10).stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        commit = None
+    return {"sources_sha256": digest.hexdigest()[:16], "git": commit}
+
+
 def _check_resumable(manifest: dict, config: DatasetConfig, labeller, path: Path) -> None:
     stored = manifest["config"]
     for item in fields(DatasetConfig):
@@ -419,6 +445,10 @@ def _check_resumable(manifest: dict, config: DatasetConfig, labeller, path: Path
                                f"{getattr(config, item.name)!r}; use another --out or the same options")
     if stored.get("resolved_core") not in (None, config.resolved_core()):
         raise DatasetError(f"{path}: made with core {stored['resolved_core']!r}, now {config.resolved_core()!r}")
+    made_by, now = manifest.get("sim_version", {}).get("sources_sha256"), sim_version()["sources_sha256"]
+    if made_by != now:
+        raise DatasetError(f"{path}: sim_version.sources_sha256 is {made_by!r} but the simulator code is now {now!r}: "
+                           "the simulator changed since this dataset was started; generate into a new --out")
     label_info = manifest.get("labeller", {})
     if (label_info.get("name"), label_info.get("version")) != (labeller.name, labeller.version):
         raise DatasetError(f"{path}: labelled by {label_info.get('name')} {label_info.get('version')}, this run "
@@ -475,6 +505,7 @@ def generate(config: DatasetConfig, out: Path, workers: int = 1, progress: bool 
         manifest["config"]["collisions"] = config.collisions
     else:
         manifest = {"format": FORMAT, "config": asdict(config), "resolved_core": config.resolved_core(),
+                    "sim_version": sim_version(),
                     "labeller": {"name": labeller.name, "version": labeller.version},
                     "split_fractions": SPLIT_FRACTIONS, "behaviour_weights": BEHAVIOUR_WEIGHTS,
                     "densities": list(DENSITIES), "command": command_line()}

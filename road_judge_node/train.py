@@ -35,7 +35,7 @@ class TrainConfig:
 
     epochs: int = 40
     """Passes over the training split."""
-    batch_size: int = 64
+    batch_size: int = 32
     """Frames per optimiser step."""
     lr: float = 1e-3
     """Peak AdamW learning rate (after warm-up; cosine decay to lr/50)."""
@@ -83,11 +83,16 @@ def labels_of(samples: list[dict]) -> np.ndarray:
     return np.array([CLASSES.index(s["label"]) for s in samples], dtype=np.int64)
 
 
+MAX_CLASS_WEIGHT = 10.0
+"""Cap of a class weight: a class of a handful of frames (the intersection's shared class) must not
+dominate the loss so much that training turns unstable."""
+
+
 def class_weights(labels: np.ndarray) -> np.ndarray:
-    """Inverse-frequency weights, mean 1 over the samples; an absent class gets weight 1."""
+    """Inverse-frequency weights (1 for a balanced set), capped at MAX_CLASS_WEIGHT; an absent class gets 1."""
     counts = np.bincount(labels, minlength=len(CLASSES)).astype(float)
     weights = np.where(counts > 0, len(labels) / (len(CLASSES) * np.maximum(counts, 1)), 1.0)
-    return weights
+    return np.minimum(weights, MAX_CLASS_WEIGHT)
 
 
 def metrics_of(labels: np.ndarray, predictions: np.ndarray) -> dict:

@@ -14,7 +14,7 @@ from road_judge_node import dataset
 from road_judge_node.dataset import CLASSES, DatasetConfig, DatasetError
 
 REPO = Path(__file__).resolve().parents[1]
-COLLISIONS = 5
+COLLISIONS = 4
 
 
 def small_config(**overrides) -> DatasetConfig:
@@ -140,6 +140,14 @@ def test_resume_with_other_options_is_refused(reference, tmp_path):
     dataset.generate(small_config(collisions=1), out, progress=False)
     with pytest.raises(DatasetError, match="config.frame_history"):
         dataset.generate(small_config(frame_history=1), out, progress=False)
+
+
+def test_resume_after_the_simulator_changed_is_refused(reference, tmp_path, monkeypatch):
+    out = tmp_path / "sim-changed"
+    dataset.generate(small_config(collisions=1), out, progress=False)
+    monkeypatch.setattr(dataset, "sim_version", lambda: {"sources_sha256": "0000", "git": None})
+    with pytest.raises(DatasetError, match="sim_version"):
+        dataset.generate(small_config(collisions=2), out, progress=False)
 
 
 def test_a_larger_target_grows_the_dataset(tmp_path):

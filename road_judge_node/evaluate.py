@@ -87,7 +87,8 @@ def format_report(result: dict) -> str:
         f"- data: `{result['data']}` split `{result['split']}` ({m['samples']} collisions), dataset hash "
         f"`{result['dataset_hash'][:16]}`, labelled by {result['labeller']['name']} {result['labeller']['version']}",
         f"- held out: {'yes' if result['held_out'] else 'NO'} (data base seed {result['data_seed']}, training base seed "
-        f"{result['train_seed']})",
+        f"{result['train_seed']}; episodes also in the training/validation data: "
+        f"{'not checked' if result['episode_seeds_seen_in_training'] is None else result['episode_seeds_seen_in_training']})",
         f"- model sha256 `{result['model_sha256'][:16]}`; evaluated {result['time']}",
         f"- command: `{result['command']}`",
         "",
@@ -132,12 +133,16 @@ def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefi
     # Episode seeds derive from (base seed, episode): another base seed means other episodes. With the
     # training base seed only the test split is unseen (splits are by episode seed).
     held_out = manifest["config"]["seed"] != train_seed or split == "test"
+    overlap = _seeds_seen_in_training(train_data, samples)
+    if overlap:
+        held_out = False
     digest = manifest.get("dataset_hash") or dataset_hash(data_dir)
     result = {
         "model": str(model_path), "model_sha256": sha256_file(model_path), "data": str(data_dir), "split": split,
         "scenario": manifest["config"]["scenario"], "dataset_hash": digest, "labeller": manifest["labeller"],
         "data_seed": manifest["config"]["seed"], "train_seed": train_seed, "held_out": held_out,
-        "separate_seed": manifest["config"]["seed"] != train_seed, "metrics": metrics,
+        "separate_seed": manifest["config"]["seed"] != train_seed, "episode_seeds_seen_in_training": overlap,
+        "metrics": metrics,
         "command": command or command_line(), "time": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     result["goal"] = goal_check(metrics, held_out)
@@ -153,13 +158,27 @@ def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefi
         document = json.loads(model_manifest.read_text())
         if document.get("sha256") == result["model_sha256"]:
             document.setdefault("evaluations", {})[f"{digest[:16]}:{split}"] = {
-                k: result[k] for k in ("data", "split", "dataset_hash", "held_out", "separate_seed", "command", "time")
+                k: result[k] for k in ("data", "split", "dataset_hash", "held_out", "separate_seed",
+                                       "episode_seeds_seen_in_training", "command", "time")
             } | {"accuracy": metrics["accuracy"], "weighted_f1": metrics["weighted_f1"],
                  "weighted_precision": metrics["weighted_precision"], "weighted_recall": metrics["weighted_recall"],
                  "recall": {k: v["recall"] for k, v in metrics["per_class"].items()}, "samples": metrics["samples"],
                  "goal_met": result["goal"]["met"]}
             atomic_write_json(model_manifest, document)
     return result
+
+
+def _seeds_seen_in_training(train_data: dict, samples: list[dict]) -> int | None:
+    """How many evaluated episodes the model trained or selected on (None: training data not here)."""
+    path = train_data.get("path")
+    if not path or not Path(path, "manifest.json").exists():
+        return None
+    try:
+        seen = {s["episode_seed"] for split in train_data.get("splits_used", ["train", "val"])
+                for s in load_samples(Path(path), split)}
+    except DatasetError:
+        return None
+    return sum(1 for s in samples if s["episode_seed"] in seen)
 
 
 def cmd_eval(args) -> int:

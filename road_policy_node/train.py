@@ -77,7 +77,7 @@ class SimulatorProcesses:
 
     def __init__(self, config: TrainConfig, run_name: str, count: int, extra_params: dict | None = None):
         from road.graph import NodeSpec
-        from road.launch import node_command
+        from road.launch import start_node_process
 
         self.namespaces = [f"/{run_name}/sim{i}" for i in range(count)]
         self.processes = []
@@ -85,8 +85,8 @@ class SimulatorProcesses:
             params = {"scenario": config.scenario, "seed": config.seed * 100 + index, "core": config.core,
                       "density": config.density, "run_id": f"{run_name}.sim{index}", **(extra_params or {})}
             spec = NodeSpec("sim", "road_sim", namespace, params)
-            self.processes.append(subprocess.Popen(node_command(spec), env=_domain_env(),
-                                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True))
+            self.processes.append(start_node_process(spec, env=_domain_env(), stdout=subprocess.DEVNULL,
+                                                     stderr=subprocess.PIPE, text=True))
 
     def check(self) -> None:
         for namespace, proc in zip(self.namespaces, self.processes):
@@ -179,7 +179,9 @@ def make_callbacks(out: Path, config: TrainConfig, start_timesteps: int):
             self.log_path = out / "episodes.csv"
 
         def _on_training_start(self) -> None:
-            self.bar = tqdm(total=config.total_steps, initial=self.model.num_timesteps, unit="step",
+            # PPO finishes the rollout it is in: the run ends on a multiple of the rollout length.
+            total = -(-config.total_steps // config.n_steps) * config.n_steps
+            self.bar = tqdm(total=total, initial=self.model.num_timesteps, unit="step",
                             desc=f"PPO {config.scenario}/{config.reward}/seed{config.seed}", dynamic_ncols=True)
             self.returns = [0.0] * self.training_env.num_envs
             new = not self.log_path.exists()

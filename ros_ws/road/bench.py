@@ -46,13 +46,13 @@ def measure_graph(config: SimConfig, steps: int, timeout_s: float = 600) -> floa
     from rclpy.signals import SignalHandlerOptions
 
     from road.graph import NodeSpec
-    from road.launch import node_command
+    from road.launch import start_node_process
 
     from road.bench_driver import BenchDriver
 
     params = {"scenario": config.scenario, "seed": config.seed, "core": config.core, "run_id": "bench"}
-    sim = subprocess.Popen(node_command(NodeSpec("sim", "road_bench_sim", "", params)), env=os.environ.copy(),
-                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    sim = start_node_process(NodeSpec("sim", "road_bench_sim", "", params), stdout=subprocess.DEVNULL,
+                             stderr=subprocess.PIPE, text=True)
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     driver = BenchDriver(context, config.seed, steps)

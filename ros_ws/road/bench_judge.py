@@ -85,13 +85,13 @@ class VerdictTimer(Node):
 
 def bench_end_to_end(scenario: str, count: int, seed: int, backend: str) -> VerdictTimer:
     from road.graph import NodeSpec, parse_graph
-    from road.launch import GraphRunner, node_command
+    from road.launch import GraphRunner, start_node_process
 
     children = [
-        subprocess.Popen(node_command(NodeSpec("sim", "road_sim", "", {"scenario": scenario, "seed": seed, "density": 1.5})),
-                         env=os.environ.copy(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
-        subprocess.Popen(node_command(NodeSpec("judge", "road_judge", "", {"backend": backend, "scenarios": [scenario]})),
-                         env=os.environ.copy(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True),
+        start_node_process(NodeSpec("sim", "road_sim", "", {"scenario": scenario, "seed": seed, "density": 1.5}),
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
+        start_node_process(NodeSpec("judge", "road_judge", "", {"backend": backend, "scenarios": [scenario]}),
+                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True),
     ]
     timers = []
     try:

@@ -113,6 +113,20 @@ def run_single_process(specs: list[NodeSpec], timeout_s: float | None = None) ->
     return 0 if reason in ("finished", "SIGINT", "SIGTERM", "timeout", "shutdown") else 1
 
 
+def die_with_parent() -> None:
+    """preexec_fn for node processes: Linux sends them SIGTERM if their parent dies, so a killed
+    launcher or trainer never leaves simulators running (SIGTERM stops a node cleanly)."""
+    import ctypes
+
+    PR_SET_PDEATHSIG = 1
+    ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+
+
+def start_node_process(spec: NodeSpec, **popen_kwargs) -> subprocess.Popen:
+    return subprocess.Popen(node_command(spec), env=popen_kwargs.pop("env", os.environ.copy()),
+                            preexec_fn=die_with_parent, **popen_kwargs)
+
+
 def node_command(spec: NodeSpec) -> list[str]:
     command = [sys.executable, "-m", "road.cli", "run", spec.kind, "--name", spec.name,
                "--params-json", json.dumps(spec.parameters)]
@@ -130,7 +144,7 @@ def run_multi_process(specs: list[NodeSpec], timeout_s: float | None = None, sto
     with stop_on_signals() as state:
         try:
             for spec in specs:
-                children.append((spec, subprocess.Popen(node_command(spec), env=os.environ.copy())))
+                children.append((spec, start_node_process(spec)))
             deadline = None if timeout_s is None else time.monotonic() + timeout_s
             while not state["stop"]:
                 time.sleep(0.1)

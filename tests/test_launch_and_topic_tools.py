@@ -60,7 +60,7 @@ def test_topic_tools_see_a_launched_multi_process_graph_which_stops_on_sigterm()
         codec.validate(payload, "road/collision")
         assert "valid road/collision v1" in echo.stderr
 
-        listing = run_tool("topic", "list")
+        listing = run_tool("topic", "list", "--wait", "5")  # discovery is slower on a loaded machine
         assert listing.returncode == 0, listing.stderr
         rows = {line.split()[0]: line.split() for line in listing.stdout.splitlines()[1:]}
         assert rows["/road/sim/bev"][1] == "sensor_msgs/msg/Image"

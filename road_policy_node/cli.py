@@ -47,9 +47,9 @@ def cmd_evaluate(args) -> int:
                       backend=args.backend, core=args.core, progress=not args.json, kg_uri=args.kg_uri)
     print_result(result, args.json)
     if args.output:
-        from road_policy_node.train import _write_json_atomic
+        from road import atomic
 
-        _write_json_atomic(Path(args.output), result.as_dict())
+        atomic.write_json(Path(args.output), result.as_dict())
     return 0
 
 

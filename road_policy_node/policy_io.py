@@ -9,12 +9,12 @@ from the scenario's spaces.
 from __future__ import annotations
 
 import hashlib
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import torch
+
+from road import atomic
 
 FORMAT = "road-policy/1"
 
@@ -23,24 +23,11 @@ class PolicyFileError(RuntimeError):
     pass
 
 
-def atomic_torch_save(obj, path: Path) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    os.close(fd)
-    try:
-        torch.save(obj, tmp)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-
-
 def save_policy(model, path: Path, metadata: dict) -> str:
     """Write ``model.policy``'s weights and ``metadata``; returns the file's sha256."""
     state = {k: v.detach().cpu() for k, v in model.policy.state_dict().items()}
     net_arch = model.policy.net_arch
-    atomic_torch_save({"format": FORMAT, "state_dict": state,
+    atomic.torch_save({"format": FORMAT, "state_dict": state,
                        "metadata": {**metadata, "net_arch": dict(net_arch) if isinstance(net_arch, dict) else list(net_arch)}},
                       path)
     return sha256(path)

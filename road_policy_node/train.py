@@ -20,6 +20,7 @@ from contextlib import ExitStack
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from road import atomic
 from road_policy_node.reward import RewardConfig
 
 EPISODE_FIELDS = ["timesteps", "env", "episode", "steps", "outcome", "return", "liability_class", "verdict_source"]
@@ -144,12 +145,6 @@ def build_graph_env(config: TrainConfig, namespaces: list[str], stack: ExitStack
     return env, backend
 
 
-def _write_json_atomic(path: Path, data: dict) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(json.dumps(data, indent=2))
-    os.replace(tmp, path)
-
-
 def _truncate_episode_log(path: Path, timesteps: int) -> None:
     """Drop episodes logged after the checkpoint we resume from (they will be run again)."""
     if not path.exists():
@@ -212,7 +207,7 @@ def make_callbacks(out: Path, config: TrainConfig, start_timesteps: int):
             tmp = out / "checkpoint.tmp.zip"
             self.model.save(tmp)
             os.replace(tmp, out / "checkpoint.zip")
-            _write_json_atomic(out / "checkpoint.json", {"num_timesteps": self.model.num_timesteps,
+            atomic.write_json(out / "checkpoint.json", {"num_timesteps": self.model.num_timesteps,
                                                           "saved_at": time.strftime("%Y-%m-%dT%H:%M:%S")})
 
         def _on_training_end(self) -> None:
@@ -241,7 +236,7 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
         changed = {k: (previous.get(k), v) for k, v in asdict(config).items() if previous.get(k) != v and k != "total_steps"}
         if changed:
             raise ValueError(f"{out} holds a run with a different configuration {changed}; use another --out")
-    _write_json_atomic(config_path, asdict(config))
+    atomic.write_json(config_path, asdict(config))
     torch.set_num_threads(1)  # the simulators need the other core
     run_name = f"train_{config.scenario}_{config.reward}_s{config.seed}_{os.getpid()}"
     with ExitStack() as stack:
@@ -268,7 +263,7 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
         "timesteps": int(model.num_timesteps), "judge_backend": backend, "judge_fallbacks": fallbacks,
         "command": command,
     })
-    _write_json_atomic(out / "manifest.json", {"policy": policy_path.name, "sha256": digest, "command": command,
+    atomic.write_json(out / "manifest.json", {"policy": policy_path.name, "sha256": digest, "command": command,
                                                "config": asdict(config),
                                                "timesteps": int(model.num_timesteps), "judge_backend": backend,
                                                "judge_fallbacks": fallbacks})

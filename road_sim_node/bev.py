@@ -9,6 +9,7 @@ pixels.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import cv2
@@ -112,13 +113,16 @@ class BevRenderer:
         size = self.size
         top_left = self.canvas.to_pixels(np.asarray(centre)) - size // 2
         x0, y0 = int(top_left[0]), int(top_left[1])
-        frame = np.empty((size, size, 3), np.uint8)
-        frame[:] = BACKGROUND
         src = self.canvas.image
         xs, ys = max(0, x0), max(0, y0)
         xe, ye = min(src.shape[1], x0 + size), min(src.shape[0], y0 + size)
-        if xe > xs and ye > ys:
-            frame[ys - y0:ye - y0, xs - x0:xe - x0] = src[ys:ye, xs:xe]
+        if (xe - xs, ye - ys) == (size, size):  # the usual case: the view lies inside the map
+            frame = src[ys:ye, xs:xe].copy()
+        else:
+            frame = np.empty((size, size, 3), np.uint8)
+            frame[:] = BACKGROUND
+            if xe > xs and ye > ys:
+                frame[ys - y0:ye - y0, xs - x0:xe - x0] = src[ys:ye, xs:xe]
         offset = np.array([x0, y0])
         ppm = self.canvas.pixels_per_m
         to_frame = lambda points: np.round((np.asarray(points) - self.canvas.origin) * ppm).astype(np.int32) - offset
@@ -138,9 +142,17 @@ class BevRenderer:
         points = list(track)[-self.trail_frames - 1:]
         if len(points) < 2:
             return
-        pixels = to_frame([(p[0], p[1]) for p in points])
+        pixels = to_frame([(p[0], p[1]) for p in points]).tolist()
         count = len(pixels) - 1
-        for k in range(count):
-            weight = 0.25 + 0.5 * (k + 1) / count  # older segments fade into the road
-            shade = tuple(int(ROAD[i] * (1 - weight) + colour[i] * weight) for i in range(3))
-            cv2.line(frame, tuple(int(v) for v in pixels[k]), tuple(int(v) for v in pixels[k + 1]), shade, 2)
+        for k, shade in enumerate(_trail_shades(colour, count)):
+            cv2.line(frame, pixels[k], pixels[k + 1], shade, 2)
+
+
+@functools.lru_cache(maxsize=64)
+def _trail_shades(colour: tuple, count: int) -> tuple:
+    """Segment colours from old to new: older segments fade into the road."""
+    shades = []
+    for k in range(count):
+        weight = 0.25 + 0.5 * (k + 1) / count
+        shades.append(tuple(int(ROAD[i] * (1 - weight) + colour[i] * weight) for i in range(3)))
+    return tuple(shades)

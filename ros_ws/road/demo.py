@@ -124,7 +124,7 @@ def draw_strip(frames: list[np.ndarray], collision: dict, verdict: dict | None, 
     lines = [f"{collision['scenario']} {collision['collision_id']}: {collision['impact']['type'].replace('_', '-')}, striker {collision['impact']['striker']}",
              describe_verdict(verdict)]
     wrapped = []
-    width_chars = max(40, strip.shape[1] // 7)
+    width_chars = max(40, strip.shape[1] // 9)  # about 8.5 px per character at this font scale
     for line in lines:
         while len(line) > width_chars:
             cut = line.rfind(" ", 0, width_chars)

@@ -243,11 +243,13 @@ class GraphVecEnv(VecEnv):
 
     def __init__(self, scenario: str, namespaces: list[str], reward: RewardConfig | None = None,
                  verdict_timeout_s: float = 2.0, fallback: str = "rules", step_timeout_s: float = 60.0,
-                 context=None, extra_nodes=()):
+                 context=None, extra_nodes=(), first_episodes: list[int] | None = None):
         self.graph = _Graph(context, extra_nodes)
         rule_judge = _rule_judge_or_none(fallback)
         self.links = [SimLink(self.graph.context, ns, reward or RewardConfig(), verdict_timeout_s, fallback, rule_judge)
                       for ns in namespaces]
+        for link, first in zip(self.links, first_episodes or []):
+            link.episode = first - 1  # a resumed run continues the episode numbering (and seeds)
         for link in self.links:
             self.graph.add(link.node)
         observation_space, action_space = scenario_spaces(scenario)

@@ -119,7 +119,8 @@ def resolve_backend(backend: str, scenario: str) -> str:
     return backend
 
 
-def build_graph_env(config: TrainConfig, namespaces: list[str], stack: ExitStack, reward_mode: str):
+def build_graph_env(config: TrainConfig, namespaces: list[str], stack: ExitStack, reward_mode: str,
+                    first_episodes: list[int] | None = None):
     """The vector env over ``namespaces`` with in-process judge nodes (one per namespace)."""
     import rclpy
     from rclpy.parameter import Parameter
@@ -140,23 +141,31 @@ def build_graph_env(config: TrainConfig, namespaces: list[str], stack: ExitStack
         stack.callback(judge.destroy_node)
         judges.append(judge)
     env = GraphVecEnv(config.scenario, namespaces, RewardConfig(mode=reward_mode),
-                      verdict_timeout_s=config.verdict_timeout_s, context=context, extra_nodes=judges)
+                      verdict_timeout_s=config.verdict_timeout_s, context=context, extra_nodes=judges,
+                      first_episodes=first_episodes)
     stack.callback(env.close)
     return env, backend
 
 
-def _truncate_episode_log(path: Path, timesteps: int) -> None:
-    """Drop episodes logged after the checkpoint we resume from (they will be run again)."""
+def _truncate_episode_log(path: Path, timesteps: int, envs: int) -> list[int]:
+    """Drop episodes logged after the checkpoint we resume from (they will be run again); returns
+    the episode number each simulator continues with, so resumed episodes get new seeds."""
     if not path.exists():
-        return
+        return [0] * envs
     with path.open() as handle:
         rows = [row for row in csv.DictReader(handle) if int(row["timesteps"]) <= timesteps]
+    following = [0] * envs
+    for row in rows:
+        env = int(row["env"])
+        if env < envs:
+            following[env] = max(following[env], int(row["episode"]) + 1)
     tmp = path.with_suffix(".tmp")
     with tmp.open("w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=EPISODE_FIELDS)
         writer.writeheader()
         writer.writerows(rows)
     os.replace(tmp, path)
+    return following
 
 
 def make_callbacks(out: Path, config: TrainConfig, start_timesteps: int):
@@ -239,19 +248,22 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
     atomic.write_json(config_path, asdict(config))
     torch.set_num_threads(1)  # the simulators need the other core
     run_name = f"train_{config.scenario}_{config.reward}_s{config.seed}_{os.getpid()}"
+    start, first_episodes = 0, None
+    resuming = state_path.exists() and (out / "checkpoint.zip").exists()
+    if resuming:
+        start = int(json.loads(state_path.read_text())["num_timesteps"])
+        first_episodes = _truncate_episode_log(out / "episodes.csv", start, config.sims)
+        print(f"[road policy train] resuming {out} from step {start}", file=sys.stderr)
     with ExitStack() as stack:
         sims = stack.enter_context(SimulatorProcesses(config, run_name, config.sims))
-        env, backend = build_graph_env(config, sims.namespaces, stack, config.reward)
+        env, backend = build_graph_env(config, sims.namespaces, stack, config.reward, first_episodes)
         model = PPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
                     batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, seed=config.seed,
                     policy_kwargs={"net_arch": list(config.net_arch)}, tensorboard_log=str(out / "tensorboard"),
                     device="cpu", verbose=0)
-        start = 0
-        if state_path.exists() and (out / "checkpoint.zip").exists():
+        if resuming:
             model.set_parameters(str(out / "checkpoint.zip"), device="cpu")  # weights + optimizer, no pickles
-            start = model.num_timesteps = int(json.loads(state_path.read_text())["num_timesteps"])
-            _truncate_episode_log(out / "episodes.csv", start)
-            print(f"[road policy train] resuming {out} from step {start}", file=sys.stderr)
+            model.num_timesteps = start
         remaining = max(0, config.total_steps - start)
         if remaining:
             model.learn(total_timesteps=remaining, callback=make_callbacks(out, config, start),

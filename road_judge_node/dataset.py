@@ -445,14 +445,40 @@ def _check_resumable(manifest: dict, config: DatasetConfig, labeller, path: Path
                                f"{getattr(config, item.name)!r}; use another --out or the same options")
     if stored.get("resolved_core") not in (None, config.resolved_core()):
         raise DatasetError(f"{path}: made with core {stored['resolved_core']!r}, now {config.resolved_core()!r}")
-    made_by, now = manifest.get("sim_version", {}).get("sources_sha256"), sim_version()["sources_sha256"]
-    if made_by != now:
-        raise DatasetError(f"{path}: sim_version.sources_sha256 is {made_by!r} but the simulator code is now {now!r}: "
-                           "the simulator changed since this dataset was started; generate into a new --out")
     label_info = manifest.get("labeller", {})
     if (label_info.get("name"), label_info.get("version")) != (labeller.name, labeller.version):
         raise DatasetError(f"{path}: labelled by {label_info.get('name')} {label_info.get('version')}, this run "
                            f"labels with {labeller.name} {labeller.version}; run `road dataset relabel` first")
+
+
+REPLAY_EPISODES = 12
+"""Episodes re-simulated to check that a changed simulator still makes this dataset's episodes."""
+
+
+def _strip_stamp(line: dict) -> dict:
+    line = json.loads(json.dumps(line))
+    if line.get("sample") is not None:
+        line["sample"]["collision"].pop("bev_stamp", None)
+    return line
+
+
+def _verify_sim_change(out: Path, manifest: dict, config: DatasetConfig, labeller, lines: list[dict]) -> None:
+    """Resume across a simulator change only if the current code replays the first recorded episodes
+    identically (payloads, labels, frame pixels); otherwise the dataset would mix two simulators."""
+    made_by, now = manifest.get("sim_version", {}), sim_version()
+    if made_by.get("sources_sha256") == now["sources_sha256"]:
+        return
+    runner = EpisodeRunner(config, labeller)
+    for line in lines[:REPLAY_EPISODES]:
+        replayed, _ = runner.run(plan_episode(config, line["episode"]))
+        if _strip_stamp(replayed) != _strip_stamp(line):
+            raise DatasetError(
+                f"{out / MANIFEST}: sim_version.sources_sha256 is {made_by.get('sources_sha256')!r} but the simulator "
+                f"code is now {now['sources_sha256']!r}, and episode {line['episode']} no longer replays identically: "
+                "the simulator changed; generate into a new --out")
+    manifest.setdefault("sim_version_history", []).append(made_by)
+    manifest["sim_version"] = {**now, "verified_by_replay_of_episodes": min(len(lines), REPLAY_EPISODES)}
+    atomic_write_json(out / MANIFEST, manifest)
 
 
 def _finish_manifest(directory: Path, manifest: dict, lines: list[dict]) -> dict:
@@ -511,6 +537,7 @@ def generate(config: DatasetConfig, out: Path, workers: int = 1, progress: bool 
                     "densities": list(DENSITIES), "command": command_line()}
         atomic_write_json(manifest_path, manifest)
     lines = read_episode_lines(out / EPISODES, repair=True)
+    _verify_sim_change(out, manifest, config, labeller, lines)
     found = sum(1 for line in lines if line["sample"] is not None and line["sample"]["label"] is not None)
     start = len(lines)
     stop_episode = max_episodes if max_episodes is not None else 2**62

@@ -142,11 +142,28 @@ def test_resume_with_other_options_is_refused(reference, tmp_path):
         dataset.generate(small_config(frame_history=1), out, progress=False)
 
 
-def test_resume_after_the_simulator_changed_is_refused(reference, tmp_path, monkeypatch):
+def test_resume_after_an_equivalent_simulator_change_is_verified_by_replay(reference, tmp_path, monkeypatch):
     out = tmp_path / "sim-changed"
     dataset.generate(small_config(collisions=1), out, progress=False)
     monkeypatch.setattr(dataset, "sim_version", lambda: {"sources_sha256": "0000", "git": None})
-    with pytest.raises(DatasetError, match="sim_version"):
+    dataset.generate(small_config(collisions=2), out, progress=False)  # same code: replays identically
+    manifest = dataset.load_manifest(out)
+    assert manifest["sim_version"]["sources_sha256"] == "0000" and len(manifest["sim_version_history"]) == 1
+
+
+def test_resume_after_a_real_simulator_change_is_refused(reference, tmp_path, monkeypatch):
+    out = tmp_path / "sim-differs"
+    dataset.generate(small_config(collisions=1), out, progress=False)
+    monkeypatch.setattr(dataset, "sim_version", lambda: {"sources_sha256": "0000", "git": None})
+    original = dataset.EpisodeRunner.run
+
+    def changed_simulator(self, plan):
+        line, png = original(self, plan)
+        line["outcome"] = "something else"
+        return line, png
+
+    monkeypatch.setattr(dataset.EpisodeRunner, "run", changed_simulator)
+    with pytest.raises(DatasetError, match="no longer replays identically"):
         dataset.generate(small_config(collisions=2), out, progress=False)
 
 

@@ -61,6 +61,12 @@ def cmd_experiment(args) -> int:
                            n_steps=args.n_steps)
     print(table.read_text())
     print(f"table: {table}  csv: {table.with_suffix('.csv')}  plot: {table.parent / 'convergence.png'}")
+    if args.ship:
+        from road_policy_node.experiment import ship
+
+        command = "road " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+        for path in ship(args.scenario, args.out, args.ship, command):
+            print(f"shipped {path}")
     return 0
 
 
@@ -104,4 +110,6 @@ def register(subparsers) -> None:
     experiment.add_argument("--backend", choices=["auto", "vit", "rules"], default="auto")
     experiment.add_argument("--n-steps", type=int, default=4096, help="PPO rollout length (Table 3: 4096)")
     experiment.add_argument("--out", type=Path, required=True)
+    experiment.add_argument("--ship", type=Path, metavar="MODELS_DIR",
+                            help="copy the seed-0 policies (with manifests), the table and the plot here, e.g. ros_ws/models")
     experiment.set_defaults(func=cmd_experiment)

@@ -91,6 +91,35 @@ def run_experiment(scenario: str, seeds: int, steps: int, out: Path, parallel: i
     return write_table(scenario, out, seeds, steps, episodes)
 
 
+def ship(scenario: str, out: Path, models: Path, command: str) -> list[Path]:
+    """Copy the seed-0 policies, the table, CSV and plot of an experiment into ``models`` with
+    manifests (how made, sha256, evaluation)."""
+    import shutil
+
+    from road import atomic
+    from road_policy_node.policy_io import sha256
+
+    written = []
+    for reward in ("road", "baseline"):
+        run = out / "runs" / f"{reward}_s0"
+        target = models / f"policy_{scenario}_{reward}.pt"
+        shutil.copyfile(run / "policy.pt", target)
+        manifest = json.loads((run / "manifest.json").read_text())
+        atomic.write_json(target.with_suffix(".json"), {
+            "file": target.name, "sha256": sha256(target), "size_bytes": target.stat().st_size,
+            "made_by": command, "training": manifest,
+            "evaluation": json.loads((run / "evaluation.json").read_text()),
+        })
+        written += [target, target.with_suffix(".json")]
+    results = models / f"experiment_{scenario}"
+    results.mkdir(parents=True, exist_ok=True)
+    for name in ("table.md", "table.csv", "convergence.png"):
+        shutil.copyfile(out / name, results / name)
+        written.append(results / name)
+    (results / "COMMAND").write_text(command + "\n")
+    return written
+
+
 def write_table(scenario: str, out: Path, seeds: int, steps: int, episodes: int) -> Path:
     rows = []
     for reward in ("road", "baseline"):

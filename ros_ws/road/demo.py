@@ -142,27 +142,26 @@ def draw_strip(frames: list[np.ndarray], collision: dict, verdict: dict | None, 
 
 
 def demo_specs(scenario: str, args) -> tuple[list, str]:
+    """The demo graph: the shipped policy (or a scripted driver) and the ViT judge (or the rules)."""
     policy = MODELS / f"policy_{scenario}_road.pt"
     judge_model = MODELS / f"judge_{scenario}.pt"
+    for path, instead in ((policy, "a scripted 'mixed' driver"), (judge_model, "the rule judge")):
+        if not path.is_file():
+            print(f"[demo] {path.relative_to(REPO)} is missing (ros_ws/models/README.md says how to make it); "
+                  f"using {instead} instead", file=sys.stderr)
+    vit = judge_model.is_file()
+    judge = {"kind": "judge", "name": "road_judge", "parameters": {
+        "backend": "vit" if vit else "rules", "scenarios": [scenario], "explain_with_rules": vit}}
+    sim = {"kind": "sim", "name": "road_sim", "parameters": {"scenario": scenario, "seed": args.seed}}
+    if args.driver or not policy.is_file():
+        behaviour = args.driver or "mixed"
+        driver = {"kind": "driver", "name": "road_driver", "exit_when_finished": True,
+                  "parameters": {"driver": behaviour, "episodes": args.episodes, "seed": args.seed}}
+        return parse_graph({"nodes": [sim, judge, driver]}, "demo"), f"scripted {behaviour} driver"
     overrides = [f"road_sim.scenario={scenario}", f"road_sim.seed={args.seed}", f"road_policy.episodes={args.episodes}",
-                 f"road_judge.scenarios=[{scenario}]"]
-    missing = [p for p in (policy, judge_model) if not p.is_file()]
-    if args.driver or missing:
-        if missing and not args.driver:
-            names = ", ".join(str(p.relative_to(REPO)) for p in missing)
-            print(f"[demo] {names} missing (see ros_ws/models/README.md to make them); "
-                  "driving with the scripted 'mixed' driver and the rule judge instead", file=sys.stderr)
-        backend = "vit" if judge_model.is_file() else "rules"
-        graph = {"nodes": [
-            {"kind": "sim", "name": "road_sim", "parameters": {"scenario": scenario, "seed": args.seed}},
-            {"kind": "judge", "name": "road_judge", "parameters": {"backend": backend, "scenarios": [scenario],
-                                                                   "explain_with_rules": backend == "vit"}},
-            {"kind": "driver", "name": "road_driver", "parameters": {"driver": args.driver or "mixed", "episodes": args.episodes,
-                                                                     "seed": args.seed}, "exit_when_finished": True},
-        ]}
-        return parse_graph(graph, "demo"), f"scripted {args.driver or 'mixed'} driver"
-    specs = load_graph(DEMO_GRAPH, overrides + [f"road_policy.policy={policy}"])
-    return specs, f"policy {policy.relative_to(REPO)}"
+                 f"road_policy.policy={policy}", f"road_judge.scenarios=[{scenario}]",
+                 f"road_judge.backend={judge['parameters']['backend']}", f"road_judge.explain_with_rules={str(vit).lower()}"]
+    return load_graph(DEMO_GRAPH, overrides), f"policy {policy.relative_to(REPO)}"
 
 
 def run_demo(args) -> int:

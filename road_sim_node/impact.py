@@ -51,6 +51,8 @@ class FrameObserver:
     env: object
     track_frames: int
     records: dict = field(default_factory=dict)
+    """vehicle -> VehicleRecord. Keyed by the object, not id(): the staging and highway-env remove
+    vehicles mid-episode, and a new vehicle could reuse a dead one's id() and inherit its record."""
     crashed_before: set = field(default_factory=set)
     impact: Impact | None = None
     active: bool = False
@@ -75,7 +77,7 @@ class FrameObserver:
         return self.frame / self.env.config["simulation_frequency"]
 
     def _record(self, vehicle, vehicle_id: int | None = None) -> VehicleRecord:
-        record = self.records.get(id(vehicle))
+        record = self.records.get(vehicle)
         if record is None:
             if vehicle_id is None:
                 vehicle_id, self.next_id = self.next_id, self.next_id + 1
@@ -84,7 +86,7 @@ class FrameObserver:
             origin = geometry.arm(scenario, vehicle.lane_index[0])
             destination = geometry.arm(scenario, route[-1][1]) if route else None
             record = VehicleRecord(vehicle_id, origin, destination, deque(maxlen=self.track_frames))
-            self.records[id(vehicle)] = record
+            self.records[vehicle] = record
             record.track.append(self._state(vehicle))
         return record
 
@@ -115,7 +117,7 @@ class FrameObserver:
         self.progress_m += self._forward_speed(ego) / self.env.config["simulation_frequency"]
         if ego.crashed and self.impact is None:
             self.impact = self._capture_impact(ego, now)
-        self.crashed_before.update(id(v) for v in self.env.road.vehicles if v.crashed)
+        self.crashed_before.update(v for v in self.env.road.vehicles if v.crashed)
 
     @staticmethod
     def _forward_speed(vehicle) -> float:
@@ -129,7 +131,7 @@ class FrameObserver:
     def _partner(self, ego):
         candidates = [
             v for v in list(self.env.road.vehicles) + list(self.env.road.objects)
-            if v is not ego and getattr(v, "crashed", False) and id(v) not in self.crashed_before
+            if v is not ego and getattr(v, "crashed", False) and v not in self.crashed_before
         ]
         if not candidates:  # e.g. struck a vehicle that had crashed earlier
             candidates = [v for v in self.env.road.vehicles if v is not ego and v.crashed]

@@ -139,7 +139,7 @@ class SimSession:
         self.collision_id = None
         ego = self.env.vehicle
         self.planned_roads = {tuple(ego.lane_index[:2])} | {tuple(r[:2]) for r in (ego.route or [])}
-        record = self.env.observer.records[id(ego)]
+        record = self.env.observer.records[ego]
         self.ego_start = {
             "origin": record.origin,
             "destination": record.destination,
@@ -258,7 +258,7 @@ class SimSession:
         for vehicle in env.road.vehicles:
             if np.linalg.norm(vehicle.position - ego.position) > radius + 30:
                 continue
-            record = records.get(id(vehicle))
+            record = records.get(vehicle)
             track = record.track if record is not None else [env.observer._state(vehicle)]
             vehicles.append((track, vehicle.LENGTH, vehicle.WIDTH, vehicle is ego))
         return self.renderer.render(ego.position, vehicles)

@@ -42,7 +42,7 @@ def test_collision_event_identifies_the_partner(scenario):
     assert touching or will_touch
     # The partner is the crashed vehicle of the simulation with that id, and no other vehicle is closer.
     records = session.env.observer.records
-    by_id = {records[id(v)].vehicle_id: v for v in session.env.road.vehicles if id(v) in records}
+    by_id = {records[v].vehicle_id: v for v in session.env.road.vehicles if v in records}
     assert by_id[other["id"]].crashed
     assert result.observation["collision_id"] == collision["collision_id"]
     assert result.observation["outcome"] == "crash" and result.episode_end["outcome"] == "crash"

@@ -78,7 +78,7 @@ class SimNode(Node):
     def on_action(self, command: dict) -> None:
         session = self.session
         if command["command"] == "reset":
-            self._run(lambda: session.reset(command["episode"], command.get("seed"), self._stamp()))
+            self._run(lambda: session.reset(command["episode"], command.get("seed")))
             return
         episode, step, action = command["episode"], command["step"], command["action"]
         if session.done:
@@ -93,7 +93,7 @@ class SimNode(Node):
                              f"action {action} is not in [0, {session.action_count}) {session.action_names}")
         else:
             self.steps_applied += 1
-            self._run(lambda: session.step(action, self._stamp()))
+            self._run(lambda: session.step(action))
 
     def _run(self, advance) -> None:
         """Advance the simulation; an internal simulator failure ends the episode, not the node."""
@@ -106,10 +106,6 @@ class SimNode(Node):
             self.get_logger().error(f"simulator failure: {exc!r}")
             return
         self._publish(result)
-
-    def _stamp(self) -> dict:
-        sec, nanosec = self.get_clock().now().seconds_nanoseconds()
-        return {"sec": sec, "nanosec": nanosec}
 
     def _publish(self, result) -> None:
         for note in result.notes:

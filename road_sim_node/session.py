@@ -147,7 +147,7 @@ class SimSession:
         }
         self.action_names = [self.env.action_type.actions[k] for k in sorted(self.env.action_type.actions)]
         self.env.observer.take_progress()
-        return self._result(obs, 0.0, False, False, stamp or now_stamp())
+        return self._result(obs, 0.0, False, False, stamp)
 
     @property
     def action_count(self) -> int:
@@ -161,7 +161,7 @@ class SimSession:
         obs, reward, terminated, truncated, _ = self.env.step(int(action))
         self.step_count += 1
         self.done = bool(terminated or truncated)
-        return self._result(obs, float(reward), bool(terminated), bool(truncated), stamp or now_stamp())
+        return self._result(obs, float(reward), bool(terminated), bool(truncated), stamp)
 
     # --- payloads ---------------------------------------------------------------------
     def _reward_terms(self) -> dict:
@@ -179,7 +179,10 @@ class SimSession:
             "off_route": tuple(ego.lane_index[:2]) not in self.planned_roads,
         }
 
-    def _result(self, obs, env_reward: float, terminated: bool, truncated: bool, stamp: dict) -> StepResult:
+    def _result(self, obs, env_reward: float, terminated: bool, truncated: bool, stamp: dict | None) -> StepResult:
+        # The frame's time is taken once the step is simulated: latency figures measured from
+        # bev_stamp then start when the frame and the event exist, not before the simulation ran.
+        stamp = stamp or now_stamp()
         terms = self._reward_terms()
         outcome = None
         if terminated:

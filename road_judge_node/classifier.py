@@ -18,7 +18,6 @@ feed the network identically.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -89,19 +88,6 @@ def check_frame_shape(frame: np.ndarray, input_spec: dict) -> None:
     size = input_spec["frame_size"]
     if frame.shape != (size, size, 3) or frame.dtype != np.uint8:
         raise ValueError(f"frame is {frame.dtype} {tuple(frame.shape)}; the model expects uint8 ({size}, {size}, 3) rgb")
-
-
-def atomic_torch_save(document: dict, path: Path) -> None:
-    """torch.save via a temporary file and rename: an interrupted save never leaves a torn file."""
-    import torch
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    torch.save(document, tmp)
-    with open(tmp, "rb") as handle:
-        os.fsync(handle.fileno())
-    os.replace(tmp, path)
 
 
 def read_checkpoint(path, device: str = "cpu") -> dict:

@@ -35,6 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
+from road import atomic
+
 CLASSES = ("primary", "shared", "secondary")
 SPLITS = ("train", "val", "test")
 SPLIT_FRACTIONS = {"train": 0.8, "val": 0.1, "test": 0.1}
@@ -292,21 +294,6 @@ def _worker_run(plan: EpisodePlan):
 
 
 # --- files ---------------------------------------------------------------------------------
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write via a temporary file and rename, so a reader never sees a half-written file."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    with open(tmp, "wb") as handle:
-        handle.write(data)
-        handle.flush()
-        os.fsync(handle.fileno())
-    os.replace(tmp, path)
-
-
-def atomic_write_json(path: Path, document: dict) -> None:
-    atomic_write_bytes(path, (json.dumps(document, indent=2, sort_keys=True) + "\n").encode())
-
-
 def read_episode_lines(path: Path, repair: bool = False) -> list[dict]:
     """Episode lines of ``path``; a torn last line (a killed writer) is ignored, or cut off with repair."""
     path = Path(path)
@@ -478,7 +465,7 @@ def _verify_sim_change(out: Path, manifest: dict, config: DatasetConfig, labelle
                 "the simulator changed; generate into a new --out")
     manifest.setdefault("sim_version_history", []).append(made_by)
     manifest["sim_version"] = {**now, "verified_by_replay_of_episodes": min(len(lines), REPLAY_EPISODES)}
-    atomic_write_json(out / MANIFEST, manifest)
+    atomic.write_json(out / MANIFEST, manifest)
 
 
 def _finish_manifest(directory: Path, manifest: dict, lines: list[dict]) -> dict:
@@ -496,11 +483,11 @@ def _finish_manifest(directory: Path, manifest: dict, lines: list[dict]) -> dict
         "behaviours": _tally(s["behaviour"] for s in samples),
         "dataset_hash": None,
     })
-    atomic_write_json(directory / MANIFEST, manifest)
+    atomic.write_json(directory / MANIFEST, manifest)
     manifest["dataset_hash"] = dataset_hash(directory)
-    atomic_write_json(directory / MANIFEST, manifest)
+    atomic.write_json(directory / MANIFEST, manifest)
     table = format_counts_table(manifest["config"]["scenario"], counts)
-    atomic_write_bytes(directory / COUNTS_TABLE, table.encode())
+    atomic.write_bytes(directory / COUNTS_TABLE, table.encode())
     return manifest
 
 
@@ -535,7 +522,7 @@ def generate(config: DatasetConfig, out: Path, workers: int = 1, progress: bool 
                     "labeller": {"name": labeller.name, "version": labeller.version},
                     "split_fractions": SPLIT_FRACTIONS, "behaviour_weights": BEHAVIOUR_WEIGHTS,
                     "densities": list(DENSITIES), "command": command_line()}
-        atomic_write_json(manifest_path, manifest)
+        atomic.write_json(manifest_path, manifest)
     lines = read_episode_lines(out / EPISODES, repair=True)
     _verify_sim_change(out, manifest, config, labeller, lines)
     found = sum(1 for line in lines if line["sample"] is not None and line["sample"]["label"] is not None)
@@ -565,7 +552,7 @@ def generate(config: DatasetConfig, out: Path, workers: int = 1, progress: bool 
                 results = (runner.run(plan) for plan in plans())
             for line, png in results:
                 if png is not None:
-                    atomic_write_bytes(out / line["sample"]["image"], png)
+                    atomic.write_bytes(out / line["sample"]["image"], png)
                 log.append(line)
                 lines.append(line)
                 if line["sample"] is not None and line["sample"]["label"] is not None:
@@ -597,7 +584,7 @@ def relabel(directory: Path, labeller_name: str = "kg", labeller=None, progress:
             verdict = label_collision(labeller, sample["collision"])
             sample["verdict"], sample["label"] = verdict, verdict["liability_class"]
     data = "".join(json.dumps(line, sort_keys=True, separators=(",", ":")) + "\n" for line in lines)
-    atomic_write_bytes(directory / EPISODES, data.encode())
+    atomic.write_bytes(directory / EPISODES, data.encode())
     manifest["labeller"] = {"name": labeller.name, "version": labeller.version}
     manifest["config"]["labeller"] = labeller.name
     return _finish_manifest(directory, manifest, lines)

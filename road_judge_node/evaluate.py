@@ -15,8 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
+from road import atomic
 from road_judge_node.classifier import CLASSES, LiabilityClassifier, ModelFileError
-from road_judge_node.dataset import DatasetError, command_line, atomic_write_bytes, atomic_write_json, dataset_hash, load_manifest, load_samples
+from road_judge_node.dataset import DatasetError, command_line, dataset_hash, load_manifest, load_samples
 from road_judge_node.train import manifest_path_of, metrics_of, sha256_file
 
 GOALS = {"accuracy": 0.95, "weighted_f1": 0.95, "shared_recall": 0.8}
@@ -151,8 +152,8 @@ def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefi
         report_prefix.parent.mkdir(parents=True, exist_ok=True)
         plot_confusion(metrics["confusion"], report_prefix.with_name(report_prefix.name + ".confusion.png"),
                        f"{result['scenario']} {split} (n={metrics['samples']})")
-        atomic_write_bytes(report_prefix.with_name(report_prefix.name + ".md"), format_report(result).encode())
-        atomic_write_json(report_prefix.with_name(report_prefix.name + ".json"), result)
+        atomic.write_bytes(report_prefix.with_name(report_prefix.name + ".md"), format_report(result).encode())
+        atomic.write_json(report_prefix.with_name(report_prefix.name + ".json"), result)
     model_manifest = manifest_path_of(model_path)
     if model_manifest.exists():
         document = json.loads(model_manifest.read_text())
@@ -164,7 +165,7 @@ def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefi
                  "weighted_precision": metrics["weighted_precision"], "weighted_recall": metrics["weighted_recall"],
                  "recall": {k: v["recall"] for k, v in metrics["per_class"].items()}, "samples": metrics["samples"],
                  "goal_met": result["goal"]["met"]}
-            atomic_write_json(model_manifest, document)
+            atomic.write_json(model_manifest, document)
     return result
 
 

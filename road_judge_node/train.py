@@ -23,8 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
+from road import atomic
 from road_judge_node import classifier as clf
-from road_judge_node.dataset import CLASSES, DatasetError, command_line, atomic_write_json, dataset_hash, load_manifest, load_samples
+from road_judge_node.dataset import CLASSES, DatasetError, command_line, dataset_hash, load_manifest, load_samples
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -248,7 +249,7 @@ class Trainer:
     def _save_last(self, epoch, model, optimizer, scheduler, history, best) -> None:
         import torch
 
-        clf.atomic_torch_save({
+        atomic.torch_save({
             "epoch": epoch, "model": model.state_dict(), "optimizer": optimizer.state_dict(),
             "scheduler": scheduler.state_dict(), "history": history, "best": best,
             "train_config": json.loads(json.dumps(asdict(self.config))), "dataset_hash": self.dataset_hash,
@@ -258,7 +259,7 @@ class Trainer:
     def _write_model(self, best_state: dict, history: list[dict], best: dict) -> dict:
         # A JSON round trip guarantees plain types: torch.load(weights_only=True) refuses anything else.
         metadata = json.loads(json.dumps(self._metadata(history, best)))
-        clf.atomic_torch_save({"format": clf.CHECKPOINT_FORMAT, "state_dict": best_state, "metadata": metadata},
+        atomic.torch_save({"format": clf.CHECKPOINT_FORMAT, "state_dict": best_state, "metadata": metadata},
                               self.out)
         manifest = {
             "model": self.out.name,
@@ -280,7 +281,7 @@ class Trainer:
             old = json.loads(manifest_path.read_text())
             if old.get("sha256") == manifest["sha256"]:
                 manifest["evaluations"] = old.get("evaluations", {})
-        atomic_write_json(manifest_path, manifest)
+        atomic.write_json(manifest_path, manifest)
         return manifest
 
     # --- loop --------------------------------------------------------------------------------
@@ -360,7 +361,7 @@ class Trainer:
             if best is None or score > (best["val_metrics"]["weighted_f1"], best["val_metrics"]["accuracy"]):
                 best = {"epoch": epoch, "val_metrics": val_metrics}
                 best_state = {k: v.detach().cpu().clone() for k, v in model.state_dict().items()}
-                clf.atomic_torch_save(best_state, self.run_dir / "best_state.pt")
+                atomic.torch_save(best_state, self.run_dir / "best_state.pt")
             self._save_last(epoch, model, optimizer, scheduler, history, best)
             plot_curves(history, curves_path_of(self.out), f"{self.out.stem}: {self.data_manifest['config']['scenario']}")
             epochs.set_postfix(train_acc=f"{record['train_accuracy']:.3f}", val_acc=f"{record['val_accuracy']:.3f}",

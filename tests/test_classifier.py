@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import torch
 
+from road import atomic
 from road_judge_node import classifier as clf
 from road_judge_node import dataset
 from road_judge_node.classifier import CLASSES, LiabilityClassifier, ModelFileError
@@ -32,7 +33,7 @@ def write_synthetic_dataset(directory: Path, count: int = 48) -> Path:
     (directory / dataset.IMAGES).mkdir(parents=True)
     config = dataset.DatasetConfig(scenario="intersection", seed=3, collisions=count, labeller="provisional")
     manifest = {"format": dataset.FORMAT, "config": vars(config), "labeller": {"name": "synthetic", "version": "0"}}
-    dataset.atomic_write_json(directory / dataset.MANIFEST, manifest)
+    atomic.write_json(directory / dataset.MANIFEST, manifest)
     lines, seed, episode = [], 0, 0
     needed = {"train": count * 3 // 4, "val": count // 8, "test": count // 8}
     while any(needed.values()):

@@ -11,7 +11,6 @@ from __future__ import annotations
 import atexit
 import ctypes
 import fcntl
-import os
 import random
 import signal
 import socket

@@ -1,7 +1,5 @@
 """Collision dataset generator: content, kill-and-resume without loss or duplicates, leak-free splits."""
 
-import json
-import os
 import signal
 import subprocess
 import sys

@@ -2,7 +2,6 @@
 
 import warnings
 
-import numpy as np
 import pytest
 from rclpy.parameter import Parameter
 from stable_baselines3 import PPO

@@ -2,7 +2,6 @@
 
 import json
 
-import numpy as np
 import pytest
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter

@@ -10,12 +10,10 @@ not timed.
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 import time
 
-import numpy as np
 
 from road_sim_node.equivalence import action_sequence, speed
 from road_sim_node.session import SimConfig, SimSession

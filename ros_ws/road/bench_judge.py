@@ -9,7 +9,6 @@ verdict's arrival here, over DDS. Goal: p99 under 20 ms end to end.
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 import time

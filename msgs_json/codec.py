@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import functools
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -134,11 +133,3 @@ def decode(text: str, schema_id: str) -> dict:
         raise MessageError(schema_id, "$", f"not valid JSON: {exc}") from exc
     validate(payload, schema_id)
     return payload
-
-
-def finite(value: float) -> float:
-    """Plain float for JSON, refusing NaN and infinity with a clear message."""
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"non-finite value {value}")
-    return value

@@ -9,7 +9,7 @@ audit each step.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 REWARD_MODES = ("road", "baseline")
 
@@ -69,6 +69,3 @@ def reward_terms(terms: dict, outcome: str | None, liability_ratio: float | None
     result["total"] = sum(result[name] for name in TERM_NAMES)
     return result
 
-
-def describe(config: RewardConfig) -> dict:
-    return asdict(config)

@@ -7,7 +7,7 @@ this one class, so what a test checks is what the graph publishes.
 from __future__ import annotations
 
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -265,6 +265,3 @@ class SimSession:
             track = record.track if record is not None else [env.observer._state(vehicle)]
             vehicles.append((track, vehicle.LENGTH, vehicle.WIDTH, vehicle is ego))
         return self.renderer.render(ego.position, vehicles)
-
-    def describe(self) -> dict:
-        return asdict(self.config)

@@ -7,20 +7,18 @@ from collections import deque
 
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from sensor_msgs.msg import Image
-from std_msgs.msg import Float32, String
+from std_msgs.msg import String
 
 from msgs_json import codec, topics
-from road.ros_support import qos
+from road.ros_support import MESSAGE_CLASSES, qos
 
 
 class Probe(Node):
     def __init__(self, context, watch=(topics.BEV, topics.OBSERVATION, topics.COLLISION, topics.EPISODE, topics.DIAGNOSTICS), namespace=None):
         super().__init__("road_test_probe", context=context, namespace=namespace)
         self.received = {t.name: deque(maxlen=500) for t in watch}
-        classes = {"std_msgs/msg/String": String, "sensor_msgs/msg/Image": Image, "std_msgs/msg/Float32": Float32}
         for topic in watch:
-            self.create_subscription(classes[topic.msg_type], topic.name,
+            self.create_subscription(MESSAGE_CLASSES[topic.msg_type], topic.name,
                                      lambda msg, name=topic.name: self.received[name].append(msg), qos(topic))
         self.action_pub = self.create_publisher(String, topics.ACTION.name, qos(topics.ACTION))
 

@@ -18,7 +18,7 @@ import numpy as np
 from road import atomic
 from road_judge_node.classifier import CLASSES, LiabilityClassifier, ModelFileError
 from road_judge_node.dataset import DatasetError, command_line, dataset_hash, load_manifest, load_samples
-from road_judge_node.train import manifest_path_of, metrics_of, sha256_file
+from road_judge_node.train import manifest_path_of, metrics_of
 
 GOALS = {"accuracy": 0.95, "weighted_f1": 0.95, "shared_recall": 0.8}
 """Issue 4's goal on held-out test sets of >= 500 collisions per scenario."""
@@ -139,7 +139,7 @@ def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefi
         held_out = False
     digest = manifest.get("dataset_hash") or dataset_hash(data_dir)
     result = {
-        "model": str(model_path), "model_sha256": sha256_file(model_path), "data": str(data_dir), "split": split,
+        "model": str(model_path), "model_sha256": atomic.sha256(model_path), "data": str(data_dir), "split": split,
         "scenario": manifest["config"]["scenario"], "dataset_hash": digest, "labeller": manifest["labeller"],
         "data_seed": manifest["config"]["seed"], "train_seed": train_seed, "held_out": held_out,
         "separate_seed": manifest["config"]["seed"] != train_seed, "episode_seeds_seen_in_training": overlap,

@@ -12,7 +12,6 @@ Kill it and run the same command again: it continues from the last finished epoc
 
 from __future__ import annotations
 
-import hashlib
 import json
 import platform
 import subprocess
@@ -157,14 +156,6 @@ def git_commit() -> str | None:
         return None
 
 
-def sha256_file(path: Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as handle:
-        for block in iter(lambda: handle.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
 class Trainer:
     def __init__(self, config: TrainConfig, data_dir: Path, out: Path, run_dir: Path, device: str = "cpu",
                  threads: int | None = None, progress: bool = True, command: str | None = None):
@@ -263,7 +254,7 @@ class Trainer:
                               self.out)
         manifest = {
             "model": self.out.name,
-            "sha256": sha256_file(self.out),
+            "sha256": atomic.sha256(self.out),
             "bytes": self.out.stat().st_size,
             "scenario": metadata["scenario"],
             "dataset_hash": self.dataset_hash,

@@ -97,7 +97,6 @@ def ship(scenario: str, out: Path, models: Path, command: str) -> list[Path]:
     import shutil
 
     from road import atomic
-    from road_policy_node.policy_io import sha256
 
     written = []
     for reward in ("road", "baseline"):
@@ -106,7 +105,7 @@ def ship(scenario: str, out: Path, models: Path, command: str) -> list[Path]:
         shutil.copyfile(run / "policy.pt", target)
         manifest = json.loads((run / "manifest.json").read_text())
         atomic.write_json(target.with_suffix(".json"), {
-            "file": target.name, "sha256": sha256(target), "size_bytes": target.stat().st_size,
+            "file": target.name, "sha256": atomic.sha256(target), "size_bytes": target.stat().st_size,
             "made_by": command, "training": manifest,
             "evaluation": json.loads((run / "evaluation.json").read_text()),
         })

@@ -8,7 +8,6 @@ from the scenario's spaces.
 
 from __future__ import annotations
 
-import hashlib
 from pathlib import Path
 
 import numpy as np
@@ -30,11 +29,7 @@ def save_policy(model, path: Path, metadata: dict) -> str:
     atomic.torch_save({"format": FORMAT, "state_dict": state,
                        "metadata": {**metadata, "net_arch": dict(net_arch) if isinstance(net_arch, dict) else list(net_arch)}},
                       path)
-    return sha256(path)
-
-
-def sha256(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    return atomic.sha256(path)
 
 
 class LoadedPolicy:

@@ -84,9 +84,9 @@ def test_checkpoint_loads_with_weights_only_and_carries_metadata(trained):
     assert metadata["metrics"]["val"]["accuracy"] is not None
     assert metadata["made_by"]["command"]
     manifest = json.loads(model_path.with_name("judge_intersection.manifest.json").read_text())
-    from road_judge_node.train import sha256_file
+    from road.atomic import sha256
 
-    assert manifest["sha256"] == sha256_file(model_path)
+    assert manifest["sha256"] == sha256(model_path)
     assert model_path.with_name("judge_intersection.curves.png").is_file()
 
 

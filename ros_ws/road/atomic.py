@@ -5,6 +5,7 @@ An interrupted writer leaves either the old file or the new one, never a torn on
 
 from __future__ import annotations
 
+import hashlib
 import io
 import json
 import os
@@ -36,3 +37,12 @@ def torch_save(document, path: str | Path) -> None:
     buffer = io.BytesIO()
     torch.save(document, buffer)
     write_bytes(path, buffer.getvalue())
+
+
+def sha256(path: str | Path) -> str:
+    """Hex sha256 of a file, read in 1 MB blocks (for manifests)."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()

@@ -11,7 +11,11 @@ Checkpoint format (``torch.load(path, weights_only=True)`` safe: tensors and pla
     {"format": "road-judge-vit/1", "state_dict": {...}, "metadata": {...}}
 
 ``metadata`` holds the scenario, classes, the input spec (frame the model expects and how it is
-cropped and scaled), the timm model spec, the dataset hash, metrics and how the file was made.
+cropped and scaled), the timm model spec, the dataset hash, metrics and how the file was made, and
+``fact_heads``: the network's outputs are the 3 liability logits followed by one group of logits per
+fact head (a rule fact such as ``other.in_roundabout`` and its values). The fact heads are trained as
+auxiliary tasks, dense supervision on exactly the cues the rules read; :meth:`LiabilityClassifier.facts`
+reads them (what the ViT believes it sees), and the liability class never depends on them.
 Preprocessing lives here only (:func:`preprocess`), so training, evaluation and the live judge
 feed the network identically.
 """
@@ -39,27 +43,61 @@ def default_input_spec() -> dict:
         "view_m": 64.0,  # [m] side of the area the frame shows
         "frame_history": 3,  # policy steps of motion trails drawn in the frame
         "crop_px": 96,  # [px] centre crop kept (the collision is at the ego, the frame's centre): 24 m
-        "input_px": 48,  # [px] side the crop is resized to (2 px per metre)
+        "input_px": 64,  # [px] side the crop is resized to (2.67 px per metre)
         "mean": 0.5,  # pixel normalisation after scaling to [0, 1]
         "std": 0.5,
     }
 
 
-def default_model_spec(input_px: int = 48) -> dict:
+def default_model_spec(input_px: int = 64) -> dict:
     """timm keyword overrides of ``vit_tiny_patch16_224`` (a small ViT trained from scratch).
 
-    64 tokens of 3 m x 3 m keep a CPU step cheap; average pooling of the tokens instead of a class
-    token learns faster from a few thousand frames.
+    A three-layer convolution stem (8x downsampling) feeds 64 tokens of 3 m x 3 m to four transformer
+    blocks: a CPU step costs what a plain 6-px patch ViT on 48 px costs, but the stem resolves the
+    details the rules depend on (whose front touches whose rear). Average pooling of the tokens
+    instead of a class token learns faster from a few thousand frames. ``num_classes`` is set from
+    the fact heads at training time.
     """
-    return {"img_size": input_px, "patch_size": 6, "embed_dim": 96, "depth": 4, "num_heads": 3,
-            "class_token": False, "global_pool": "avg", "num_classes": len(CLASSES)}
+    return {"img_size": input_px, "patch_size": 1, "conv_stem": [16, 32, 64], "embed_dim": 96, "depth": 4,
+            "num_heads": 3, "class_token": False, "global_pool": "avg", "num_classes": len(CLASSES)}
+
+
+def fact_value(facts: dict, path: str):
+    """``facts['ego']['turn']`` for ``ego.turn``; None when absent."""
+    party, _, name = path.partition(".")
+    return (facts.get(party) or {}).get(name)
 
 
 def build_model(model_spec: dict):
-    """The timm registry model with ROAD's overrides; never pretrained (no weight downloads)."""
-    import timm
+    """The timm registry model with ROAD's overrides; never pretrained (no weight downloads).
 
-    return timm.create_model(TIMM_NAME, pretrained=False, **model_spec)
+    ``conv_stem`` (optional, a list of channel widths) replaces the linear patch projection with
+    timm's ``HybridEmbed`` over a small stride-2 convolution stack, as timm's hybrid ViTs do: early
+    convolutions make a ViT trained from scratch on a few thousand frames far more sample-efficient
+    (the transformer then works on tokens of 2**len(conv_stem) * patch_size pixels).
+    """
+    import functools
+
+    import timm
+    from timm.layers import HybridEmbed
+
+    spec = dict(model_spec)
+    stem_widths = spec.pop("conv_stem", None)
+    if stem_widths:
+        spec["embed_layer"] = functools.partial(HybridEmbed, backbone=conv_stem(stem_widths))
+    return timm.create_model(TIMM_NAME, pretrained=False, **spec)
+
+
+def conv_stem(widths):
+    """3x3 convolutions, stride 2 each, with batch norm and ReLU: 2**len(widths) downsampling."""
+    from torch import nn
+
+    layers, channels = [], 3
+    for width in widths:
+        layers += [nn.Conv2d(channels, int(width), 3, stride=2, padding=1, bias=False), nn.BatchNorm2d(int(width)),
+                   nn.ReLU(inplace=True)]
+        channels = int(width)
+    return nn.Sequential(*layers)
 
 
 def preprocess(frames: np.ndarray, input_spec: dict) -> np.ndarray:
@@ -82,6 +120,11 @@ def preprocess(frames: np.ndarray, input_spec: dict) -> np.ndarray:
     out -= input_spec["mean"]
     out *= 1.0 / input_spec["std"]
     return out
+
+
+def output_widths(metadata: dict) -> list[int]:
+    """Logits per output group: the liability classes, then each fact head's values."""
+    return [len(CLASSES)] + [len(head["values"]) for head in metadata.get("fact_heads", [])]
 
 
 def check_frame_shape(frame: np.ndarray, input_spec: dict) -> None:
@@ -114,6 +157,11 @@ def read_checkpoint(path, device: str = "cpu") -> dict:
             raise ModelFileError(f"model file {path}: metadata field {key!r} is missing")
     if tuple(document["metadata"]["classes"]) != CLASSES:
         raise ModelFileError(f"model file {path}: classes {document['metadata']['classes']!r}, expected {CLASSES}")
+    outputs = sum(output_widths(document["metadata"]))
+    if document["metadata"]["model"].get("num_classes") != outputs:
+        raise ModelFileError(f"model file {path}: metadata field 'model.num_classes' is "
+                             f"{document['metadata']['model'].get('num_classes')!r} but the classes and fact heads "
+                             f"need {outputs} outputs")
     return document
 
 
@@ -169,11 +217,28 @@ class LiabilityClassifier:
 
     def probabilities(self, frames: np.ndarray) -> np.ndarray:
         """N x 3 class probabilities for uint8 frames N x S x S x 3 (batched; evaluation uses it)."""
+        return self.output_groups(frames)[0]
+
+    def facts(self, frame_rgb: np.ndarray) -> dict:
+        """The fact heads' reading of one frame: {fact: (value, probability)}; {} for a model without heads."""
+        frame = np.asarray(frame_rgb)
+        check_frame_shape(frame, self.input_spec)
+        groups = self.output_groups(frame[None])[1:]
+        return {head["fact"]: (head["values"][int(p[0].argmax())], float(p[0].max()))
+                for head, p in zip(self.metadata.get("fact_heads", []), groups)}
+
+    def output_groups(self, frames: np.ndarray) -> list[np.ndarray]:
+        """Softmax of each output group for uint8 frames N x S x S x 3: [liability N x 3, fact head 1, ...]."""
         import torch
 
         batch = torch.from_numpy(preprocess(frames, self.input_spec)).to(self.device)
         with torch.inference_mode():
-            return torch.softmax(self.model(batch).float(), dim=1).cpu().numpy()
+            logits = self.model(batch).float()
+        groups, begin = [], 0
+        for width in output_widths(self.metadata):
+            groups.append(torch.softmax(logits[:, begin:begin + width], dim=1).cpu().numpy())
+            begin += width
+        return groups
 
     def predict(self, frame_rgb: np.ndarray) -> tuple[str, dict[str, float]]:
         """Liability class and class probabilities of one rgb8 frame; ValueError on a wrong shape or dtype."""

@@ -26,12 +26,14 @@ MIN_HELD_OUT = 500
 
 
 def predict_samples(classifier: LiabilityClassifier, samples: list[dict], batch: int = 128,
-                    progress: bool = True) -> np.ndarray:
-    """Class indices predicted for each sample's frame (batched through the same preprocessing)."""
+                    progress: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """Class index predicted for each sample's frame, and N x heads value indices of the model's fact
+    heads (N x 0 for a model without), batched through the same preprocessing as the live judge."""
     import cv2
     from tqdm import tqdm
 
-    predictions = []
+    heads = len(classifier.metadata.get("fact_heads", []))
+    predictions, facts = [], []
     for begin in tqdm(range(0, len(samples), batch), desc="eval", unit="batch", disable=not progress, leave=False):
         frames = []
         for sample in samples[begin:begin + batch]:
@@ -39,8 +41,38 @@ def predict_samples(classifier: LiabilityClassifier, samples: list[dict], batch:
             if image is None:
                 raise DatasetError(f"{sample['image_path']}: missing or unreadable image (episode {sample['episode']})")
             frames.append(cv2.cvtColor(image, cv2.COLOR_BGR2RGB))
-        predictions.append(classifier.probabilities(np.stack(frames)).argmax(axis=1))
-    return np.concatenate(predictions) if predictions else np.zeros(0, dtype=int)
+        groups = classifier.output_groups(np.stack(frames))
+        predictions.append(groups[0].argmax(axis=1))
+        facts.append(np.stack([g.argmax(axis=1) for g in groups[1:]], axis=1) if heads else np.zeros((len(frames), 0), int))
+    if not predictions:
+        return np.zeros(0, dtype=int), np.zeros((0, heads), dtype=int)
+    return np.concatenate(predictions), np.concatenate(facts)
+
+
+def fact_accuracy(classifier: LiabilityClassifier, samples: list[dict], facts: np.ndarray) -> dict:
+    """Per fact head: how often the ViT's reading matches the fact the rules were given."""
+    from road_judge_node.classifier import fact_value
+
+    out = {}
+    for h, head in enumerate(classifier.metadata.get("fact_heads", [])):
+        truth = [fact_value(s["verdict"].get("facts", {}), head["fact"]) for s in samples]
+        known = [k for k, value in enumerate(truth) if value is not None]
+        if known:
+            hits = sum(head["values"][facts[k, h]] == truth[k] for k in known)
+            out[head["fact"]] = {"accuracy": hits / len(known), "samples": len(known)}
+    return out
+
+
+def errors_by_standard(samples: list[dict], labels: np.ndarray, predictions: np.ndarray) -> list[dict]:
+    """Errors grouped by the standard that decided the rules' verdict: which situations the ViT misreads."""
+    groups: dict = {}
+    for sample, truth, guess in zip(samples, labels, predictions):
+        standards = sample["verdict"].get("standards") or ["(none)"]
+        key = (standards[0], CLASSES[truth])
+        entry = groups.setdefault(key, {"standard": key[0], "label": key[1], "samples": 0, "errors": 0})
+        entry["samples"] += 1
+        entry["errors"] += int(truth != guess)
+    return sorted(groups.values(), key=lambda e: (-e["errors"], -e["samples"]))
 
 
 def plot_confusion(confusion: list[list[int]], path: Path, title: str) -> None:
@@ -109,6 +141,15 @@ def format_report(result: dict) -> str:
               "| truth \\ predicted | " + " | ".join(CLASSES) + " |", "|---|" + "---:|" * len(CLASSES)]
     for name, row in zip(CLASSES, m["confusion"]):
         lines.append(f"| {name} | " + " | ".join(str(v) for v in row) + " |")
+    errors = [e for e in result.get("errors_by_standard", []) if e["errors"]]
+    if errors:
+        lines += ["", "Errors by the standard that decided the rules' verdict (the situations the ViT misreads):", "",
+                  "| deciding standard | label | errors / samples |", "|---|---|---:|"]
+        lines += [f"| {e['standard']} | {e['label']} | {e['errors']} / {e['samples']} |" for e in errors[:12]]
+    if result.get("fact_accuracy"):
+        lines += ["", "Fact heads (auxiliary outputs; the ViT's reading of the facts the rules were given):", "",
+                  "| fact | accuracy | samples |", "|---|---:|---:|"]
+        lines += [f"| {fact} | {v['accuracy']:.3f} | {v['samples']} |" for fact, v in result["fact_accuracy"].items()]
     goal = result["goal"]
     failed = [k for k, ok in goal["checks"].items() if not ok]
     lines += ["", f"Goal (issue 4): {'MET' if goal['met'] else 'NOT MET: ' + ', '.join(failed)}", ""]
@@ -127,7 +168,7 @@ def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefi
         raise DatasetError(f"{data_dir}: scenario {manifest['config']['scenario']!r}, but {model_path} judges "
                            f"{classifier.metadata.get('scenario')!r}")
     labels = np.array([CLASSES.index(s["label"]) for s in samples])
-    predictions = predict_samples(classifier, samples, progress=progress)
+    predictions, facts = predict_samples(classifier, samples, progress=progress)
     metrics = metrics_of(labels, predictions)
     train_data = classifier.metadata.get("dataset", {})
     train_seed = train_data.get("base_seed")
@@ -143,7 +184,8 @@ def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefi
         "scenario": manifest["config"]["scenario"], "dataset_hash": digest, "labeller": manifest["labeller"],
         "data_seed": manifest["config"]["seed"], "train_seed": train_seed, "held_out": held_out,
         "separate_seed": manifest["config"]["seed"] != train_seed, "episode_seeds_seen_in_training": overlap,
-        "metrics": metrics,
+        "metrics": metrics, "fact_accuracy": fact_accuracy(classifier, samples, facts),
+        "errors_by_standard": errors_by_standard(samples, labels, predictions),
         "command": command or command_line(), "time": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
     }
     result["goal"] = goal_check(metrics, held_out)

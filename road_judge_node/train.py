@@ -49,6 +49,9 @@ class TrainConfig:
     """Fraction of training frames that get noise."""
     shift_px: int = 2
     """Random translation of up to this many input pixels (the ego is never exactly centred in pixels)."""
+    rotate: bool = True
+    """Rotate each training frame by a random one of the scenario's label-preserving quarter turns
+    (road_sim_node.session.LABEL_PRESERVING_QUARTER_TURNS): 4x the roundabout data, 2x the intersection's."""
     balance: str = "weights"
     """Rare-class remedy: weights (inverse-frequency loss weights) | sampler (class-balanced) | none."""
     label_smoothing: float = 0.05
@@ -59,9 +62,48 @@ class TrainConfig:
     """Frame -> input transform (classifier.default_input_spec)."""
     model: dict | None = None
     """timm overrides (classifier.default_model_spec); None: the default for input['input_px']."""
+    fact_heads: list = field(default_factory=lambda: list(DEFAULT_FACT_HEADS))
+    """Rule facts the network also learns to read from the frame (auxiliary heads; see classifier)."""
+    fact_weight: float = 0.5
+    """Weight of the mean fact-head loss next to the liability loss (0: no fact heads)."""
 
     def resolved_model(self) -> dict:
         return dict(self.model) if self.model else clf.default_model_spec(self.input["input_px"])
+
+
+DEFAULT_FACT_HEADS = (
+    "collision.impact_type", "collision.approach_relation", "collision.same_lane",
+    "ego.region", "other.region", "ego.turn", "other.turn", "ego.on_priority_road", "other.on_priority_road",
+    "ego.entering_roundabout", "other.entering_roundabout", "ego.in_roundabout", "other.in_roundabout",
+    "ego.is_rear_party", "other.is_rear_party", "ego.lane_changing", "other.lane_changing",
+    "ego.moved_sideways_into_other", "other.moved_sideways_into_other", "ego.entered_conflict_zone_first",
+    "ego.impact_side", "other.impact_side", "ego.reversing", "other.reversing",
+)
+"""The facts the deciding standards read (kg/data/standards.yaml) that a frame can show: where each
+party is, how it moves and how they met. None depends on the compass direction, so the rotation
+augmentation keeps them true; facts a frame cannot show (indicators, over-speed by a few km/h) are left out."""
+
+
+def fact_heads_of(samples: list[dict], facts: list[str]) -> list[dict]:
+    """One head per fact with at least two values among the training samples, values sorted by text."""
+    heads = []
+    for fact in facts:
+        values = {clf.fact_value(s["verdict"].get("facts", {}), fact) for s in samples} - {None}
+        if len(values) >= 2:
+            heads.append({"fact": fact, "values": sorted(values, key=str)})
+    return heads
+
+
+def fact_targets(samples: list[dict], heads: list[dict]) -> np.ndarray:
+    """N x heads value indices; -1 where a sample lacks the fact or has a value the head does not know."""
+    out = np.full((len(samples), len(heads)), -1, dtype=np.int64)
+    for k, sample in enumerate(samples):
+        facts = sample["verdict"].get("facts", {})
+        for h, head in enumerate(heads):
+            value = clf.fact_value(facts, head["fact"])
+            if value in head["values"]:
+                out[k, h] = head["values"].index(value)
+    return out
 
 
 def load_frames(samples: list[dict], input_spec: dict, progress: bool = True) -> np.ndarray:
@@ -184,6 +226,14 @@ class Trainer:
         self.train_x = load_frames(self.train_samples, spec, self.progress)
         self.val_x = load_frames(self.val_samples, spec, self.progress)
         self.train_y, self.val_y = labels_of(self.train_samples), labels_of(self.val_samples)
+        self.fact_heads = fact_heads_of(self.train_samples, self.config.fact_heads) if self.config.fact_weight > 0 else []
+        self.train_f = fact_targets(self.train_samples, self.fact_heads)
+        self.val_f = fact_targets(self.val_samples, self.fact_heads)
+        self.model_spec = {**self.config.resolved_model(),
+                           "num_classes": sum(clf.output_widths({"fact_heads": self.fact_heads}))}
+        from road_sim_node.session import LABEL_PRESERVING_QUARTER_TURNS
+
+        self.quarter_turns = LABEL_PRESERVING_QUARTER_TURNS[data_config["scenario"]] if self.config.rotate else (0,)
 
     # --- checkpoints -----------------------------------------------------------------------
     def _metadata(self, history: list[dict], best: dict | None) -> dict:
@@ -196,7 +246,8 @@ class Trainer:
             "classes": list(CLASSES),
             "ratio": dict(clf.RATIO),
             "input": dict(self.config.input),
-            "model": self.config.resolved_model(),
+            "model": self.model_spec,
+            "fact_heads": self.fact_heads,
             "timm_name": clf.TIMM_NAME,
             "dataset": {
                 "hash": self.dataset_hash,
@@ -289,7 +340,7 @@ class Trainer:
         self._load_data()
         self.run_dir.mkdir(parents=True, exist_ok=True)
         self.out.parent.mkdir(parents=True, exist_ok=True)
-        model = clf.build_model(config.resolved_model()).to(self.device)
+        model = clf.build_model(self.model_spec).to(self.device)
         optimizer = torch.optim.AdamW(model.parameters(), lr=config.lr, weight_decay=config.weight_decay)
         steps_per_epoch = int(np.ceil(len(self.train_x) / config.batch_size))
         total_steps, warmup_steps = config.epochs * steps_per_epoch, config.warmup_epochs * steps_per_epoch
@@ -311,6 +362,8 @@ class Trainer:
         writer = SummaryWriter(str(self.run_dir / "tensorboard"))
         train_x = torch.from_numpy(self.train_x)
         train_y = torch.from_numpy(self.train_y)
+        train_f = torch.from_numpy(self.train_f)
+        fact_loss = FactLoss(self.fact_heads, config.fact_weight)
         best_state = None
         if best is not None and (self.run_dir / "best_state.pt").exists():
             best_state = torch.load(self.run_dir / "best_state.pt", map_location="cpu", weights_only=True)
@@ -326,8 +379,9 @@ class Trainer:
             for begin in range(0, len(order), config.batch_size):
                 index = torch.from_numpy(order[begin:begin + config.batch_size])
                 batch, target = self._augment(train_x[index]).to(self.device), train_y[index].to(self.device)
-                logits = model(batch)
-                loss = criterion(logits, target)
+                outputs = model(batch)
+                logits = outputs[:, :len(CLASSES)]
+                loss = criterion(logits, target) + fact_loss(outputs, train_f[index].to(self.device))
                 optimizer.zero_grad(set_to_none=True)
                 loss.backward()
                 torch.nn.utils.clip_grad_norm_(model.parameters(), 1.0)
@@ -336,12 +390,15 @@ class Trainer:
                 loss_sum += float(plain_criterion(logits.detach(), target)) * len(index)
                 correct += int((logits.argmax(1) == target).sum())
                 seen += len(index)
-            val_loss, val_predictions = self._evaluate(model, plain_criterion)
+            val_loss, val_predictions, val_fact_accuracy = self._evaluate(model, plain_criterion)
             val_metrics = metrics_of(self.val_y, val_predictions)
+            val_metrics["fact_accuracy"] = val_fact_accuracy
             record = {"epoch": epoch, "train_loss": loss_sum / seen, "train_accuracy": correct / seen,
                       "val_loss": val_loss, "val_accuracy": val_metrics["accuracy"],
                       "val_weighted_f1": val_metrics["weighted_f1"],
                       "val_shared_recall": val_metrics["per_class"]["shared"]["recall"],
+                      "val_fact_accuracy": (float(np.mean(list(val_fact_accuracy.values())))
+                                            if val_fact_accuracy else None),
                       "lr": float(optimizer.param_groups[0]["lr"])}
             history.append(record)
             for key, value in record.items():
@@ -364,11 +421,17 @@ class Trainer:
         return {"manifest": manifest, "history": history, "best": best}
 
     def _augment(self, batch):
-        """Gaussian noise (the paper's augmentation) and a small random shift, per frame."""
+        """Gaussian noise (the paper's augmentation), a label-preserving rotation and a small random
+        shift, per frame."""
         import torch
 
         config = self.config
         batch = batch.clone()
+        if len(self.quarter_turns) > 1:
+            turns = self.rng.choice(self.quarter_turns, size=len(batch))
+            for k, turn in enumerate(turns):
+                if turn:
+                    batch[k] = torch.rot90(batch[k], int(turn), dims=(1, 2))
         if config.shift_px > 0:
             shifts = self.rng.integers(-config.shift_px, config.shift_px + 1, size=(len(batch), 2))
             for k, (dy, dx) in enumerate(shifts):
@@ -380,19 +443,54 @@ class Trainer:
             batch[noisy] += noise[noisy]
         return batch
 
-    def _evaluate(self, model, criterion) -> tuple[float, np.ndarray]:
+    def _evaluate(self, model, criterion) -> tuple[float, np.ndarray, dict]:
+        """Val loss and predictions of the liability head, and each fact head's val accuracy."""
         import torch
 
         model.eval()
-        predictions, loss_sum = [], 0.0
+        predictions, fact_predictions, loss_sum = [], [], 0.0
         with torch.inference_mode():
             for begin in range(0, len(self.val_x), 256):
                 batch = torch.from_numpy(self.val_x[begin:begin + 256]).to(self.device)
                 target = torch.from_numpy(self.val_y[begin:begin + 256]).to(self.device)
-                logits = model(batch)
+                outputs = model(batch)
+                logits = outputs[:, :len(CLASSES)]
                 loss_sum += float(criterion(logits, target)) * len(batch)
                 predictions.append(logits.argmax(1).cpu().numpy())
-        return loss_sum / len(self.val_x), np.concatenate(predictions)
+                fact_predictions.append(np.stack([group.argmax(1).cpu().numpy()
+                                                  for group in FactLoss.groups(outputs, self.fact_heads)], axis=1)
+                                        if self.fact_heads else np.zeros((len(batch), 0), np.int64))
+        facts = np.concatenate(fact_predictions)
+        accuracy = {}
+        for h, head in enumerate(self.fact_heads):
+            known = self.val_f[:, h] >= 0
+            if known.any():
+                accuracy[head["fact"]] = float((facts[known, h] == self.val_f[known, h]).mean())
+        return loss_sum / len(self.val_x), np.concatenate(predictions), accuracy
+
+
+class FactLoss:
+    """Weighted mean cross-entropy of the fact heads (targets -1 are ignored)."""
+
+    def __init__(self, heads: list[dict], weight: float):
+        self.heads, self.weight = heads, weight
+
+    @staticmethod
+    def groups(outputs, heads: list[dict]) -> list:
+        groups, begin = [], len(CLASSES)
+        for head in heads:
+            groups.append(outputs[:, begin:begin + len(head["values"])])
+            begin += len(head["values"])
+        return groups
+
+    def __call__(self, outputs, targets):
+        import torch
+
+        if not self.heads or self.weight <= 0:
+            return outputs.new_zeros(())
+        losses = [torch.nn.functional.cross_entropy(group, targets[:, h], ignore_index=-1)
+                  for h, group in enumerate(self.groups(outputs, self.heads)) if bool((targets[:, h] >= 0).any())]
+        return self.weight * torch.stack(losses).mean() if losses else outputs.new_zeros(())
 
 
 def manifest_path_of(model_path: Path) -> Path:
@@ -414,11 +512,16 @@ def cmd_train(args) -> int:
     import shutil
 
     config = TrainConfig(epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, noise_std=args.noise_std,
-                         balance=args.balance, seed=args.seed)
+                         balance=args.balance, seed=args.seed, rotate=not args.no_rotate,
+                         fact_weight=args.fact_weight)
     config.input.update({"crop_px": args.crop_px, "input_px": args.input_px})
     model_spec = clf.default_model_spec(args.input_px)
     model_spec.update({k: v for k, v in (("patch_size", args.patch_size), ("depth", args.depth),
                                          ("embed_dim", args.embed_dim), ("num_heads", args.num_heads)) if v})
+    if args.conv_stem == "none":
+        model_spec.pop("conv_stem", None)
+    elif args.conv_stem:
+        model_spec["conv_stem"] = [int(width) for width in args.conv_stem.split(",")]
     config.model = model_spec
     run_dir = Path(args.run_dir) if args.run_dir else default_run_dir(Path(args.out))
     if args.fresh and run_dir.exists():
@@ -462,12 +565,20 @@ def register(verbs) -> None:
     train.add_argument("--balance", choices=["weights", "sampler", "none"], default=TrainConfig.balance,
                        help="remedy for the rare shared class (default: inverse-frequency loss weights)")
     train.add_argument("--seed", type=int, default=0)
+    train.add_argument("--no-rotate", action="store_true",
+                       help="no rotation augmentation (default: random label-preserving quarter turns of the map)")
     train.add_argument("--crop-px", type=int, default=spec["crop_px"], help="centre crop of the frame [px]")
     train.add_argument("--input-px", type=int, default=spec["input_px"], help="network input side [px]")
     train.add_argument("--patch-size", type=int, default=model["patch_size"])
     train.add_argument("--depth", type=int, default=model["depth"])
     train.add_argument("--embed-dim", type=int, default=model["embed_dim"])
     train.add_argument("--num-heads", type=int, default=model["num_heads"])
+    train.add_argument("--conv-stem", default=None, metavar="W1,W2,..|none",
+                       help="channel widths of the stride-2 convolution stem before the transformer (timm HybridEmbed; "
+                            "tokens then cover 2**len * patch-size pixels); default "
+                            f"{','.join(map(str, model['conv_stem']))}; none: plain patch projection")
+    train.add_argument("--fact-weight", type=float, default=TrainConfig.fact_weight,
+                       help="weight of the auxiliary fact heads' loss (0: none; default %(default)s)")
     train.add_argument("--threads", type=int, default=None, help="torch CPU threads (default: torch's choice)")
     train.add_argument("--run-dir", default=None, help="resumable state + TensorBoard logs (default data/runs/<model>)")
     train.add_argument("--fresh", action="store_true", help="discard the resumable state and start over")

@@ -167,3 +167,36 @@ def test_weighted_metrics_match_a_hand_computed_example():
     f1 = {"primary": 2 / 3, "shared": 2 / 3, "secondary": 2 / 3}
     assert metrics["weighted_f1"] == pytest.approx(sum(f1[c] * w for c, w in zip(CLASSES, (3 / 6, 1 / 6, 2 / 6))))
     assert metrics["confusion"] == [[2, 1, 0], [0, 1, 0], [1, 0, 1]]
+
+
+def test_conv_stem_model_trains_and_loads_with_weights_only(tmp_path):
+    data = write_synthetic_dataset(tmp_path / "data")
+    config = tiny_config()
+    config.model = {**TINY_MODEL, "patch_size": 2, "conv_stem": [8, 16]}
+    model_path = tmp_path / "judge_intersection.pt"
+    Trainer(config, data, model_path, tmp_path / "run", progress=False).run()
+    classifier = LiabilityClassifier.load(model_path)
+    assert classifier.model.patch_embed.grid_size == (4, 4)  # 32 px / (2 * 2 * 2) per token side
+    assert classifier.metadata["model"]["conv_stem"] == [8, 16]
+    liability_class, probabilities = classifier.predict(synthetic_frame(0, np.random.default_rng(1)))
+    assert liability_class in CLASSES and sum(probabilities.values()) == pytest.approx(1.0, abs=1e-5)
+
+
+@pytest.mark.parametrize("scenario, allowed", [("intersection", {0, 2}), ("roundabout", {0, 1, 2, 3})])
+def test_rotation_augmentation_uses_only_the_label_preserving_turns(trained, scenario, allowed):
+    data, _, root, _ = trained
+    config = tiny_config()
+    config.noise_std, config.shift_px = 0.0, 0
+    trainer = Trainer(config, data, root / "unused.pt", root / "unused-run", progress=False)
+    trainer.rng = np.random.default_rng(5)
+    from road_sim_node.session import LABEL_PRESERVING_QUARTER_TURNS
+
+    trainer.quarter_turns = LABEL_PRESERVING_QUARTER_TURNS[scenario]
+    frame = torch.arange(3 * 8 * 8, dtype=torch.float32).reshape(3, 8, 8)  # no symmetry of its own
+    augmented = trainer._augment(frame.expand(64, 3, 8, 8))
+    seen = set()
+    for image in augmented:
+        turns = [k for k in range(4) if torch.equal(image, torch.rot90(frame, k, dims=(1, 2)))]
+        assert len(turns) == 1
+        seen.add(turns[0])
+    assert seen == allowed

@@ -6,7 +6,7 @@ from highway_env import utils
 
 from msgs_json import codec
 from road_sim_node.bev import EGO
-from road_sim_node.session import EpisodeOver, SimConfig, SimSession
+from road_sim_node.session import LABEL_PRESERVING_QUARTER_TURNS, EpisodeOver, SimConfig, SimSession
 
 
 def drive_until_collision(session, action_name, max_episodes=40):
@@ -119,3 +119,28 @@ def test_intersection_traffic_tuning_does_not_leak_into_other_scenarios():
     session.reset(0)
     assert IntersectionTraffic.DISTANCE_WANTED == 7  # highway-env's intersection tuning, on its own class
     assert IDMVehicle.DISTANCE_WANTED == stock_distance != 7
+
+
+@pytest.mark.parametrize("scenario", ["intersection", "roundabout"])
+def test_label_preserving_turns_map_the_drawn_map_onto_itself(scenario):
+    """The judge's rotation augmentation is only sound if a turned frame is a frame of the same map:
+    the listed quarter turns must reproduce the canvas about the junction centre (up to 1% of pixels
+    differ: rounding by one pixel and the phase of dashed lines), and the turns left out must not (at the intersection a quarter turn moves the give-way
+    lines of the minor road onto the priority road)."""
+    session = SimSession(SimConfig(scenario=scenario, seed=1))
+    session.reset(0, seed=1)
+    canvas = session._renderer.canvas
+    x, y = (int(v) for v in canvas.to_pixels(np.zeros(2)))
+    half = 200
+    square = canvas.image[y - half:y + half, x - half:x + half].astype(int)
+
+    def mismatch(turns: int) -> float:
+        turned = np.rot90(square, turns, axes=(0, 1))
+        return min(float((np.abs(np.roll(turned, (dy, dx), (0, 1)) - square).sum(-1) > 60).mean())
+                   for dy in (-1, 0, 1) for dx in (-1, 0, 1))
+
+    for turns in LABEL_PRESERVING_QUARTER_TURNS[scenario]:
+        assert mismatch(turns) < 0.01, f"{scenario}: {turns} quarter turns change the map"
+    if scenario == "intersection":
+        give_way = mismatch(1)
+        assert give_way > mismatch(2), "a quarter turn must move the give-way lines"

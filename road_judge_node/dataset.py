@@ -89,7 +89,7 @@ class DatasetConfig:
     core: str = "auto"
     """Simulator core: stock | fast | auto (fast when road_sim_node.fast_core is installed)."""
     labeller: str = "kg"
-    """kg (the KG rule-based assignment, issue 3) | provisional (development stand-in, never shipped)."""
+    """kg: the KG rule-based assignment (issue 3), the only labeller."""
 
     def validate(self) -> None:
         from road_sim_node.session import SCENARIOS
@@ -99,7 +99,7 @@ class DatasetConfig:
             (self.seed >= 0, "seed", ">= 0"),
             (self.collisions >= 1, "collisions", ">= 1"),
             (self.core in ("stock", "fast", "auto"), "core", "stock, fast or auto"),
-            (self.labeller in ("kg", "provisional"), "labeller", "kg or provisional"),
+            (self.labeller == "kg", "labeller", "kg"),
         ]
         for ok, name, expected in checks:
             if not ok:
@@ -175,8 +175,7 @@ class KgLabeller:
             from kg.model import DATA_DIR
         except ImportError as exc:
             raise DatasetError(
-                "the KG labeller (kg.judge, issue 3) is not importable: "
-                f"{exc}. Use --labeller provisional for development only") from exc
+                f"the KG labeller (kg.judge, issue 3) is not importable: {exc}") from exc
         self._judge = kg_judge.in_memory_judge()
         self._undetermined = getattr(kg_judge, "VerdictUndetermined", ())
         digest = hashlib.sha256()
@@ -192,11 +191,7 @@ class KgLabeller:
 def load_labeller(name: str):
     if name == "kg":
         return KgLabeller()
-    if name == "provisional":
-        from road_judge_node.provisional_labeller import ProvisionalLabeller
-
-        return ProvisionalLabeller()
-    raise DatasetError(f"unknown labeller {name!r}: expected kg or provisional")
+    raise DatasetError(f"unknown labeller {name!r}: expected kg")
 
 
 VERDICT_FIELDS = ("liability_class", "liability_ratio", "score", "grade", "standards", "articles", "scene",
@@ -652,13 +647,12 @@ def register(subparsers) -> None:
     gen.add_argument("--view-m", type=float, default=64.0, help="BEV frame side [m] (default 64)")
     gen.add_argument("--frame-history", type=int, default=3, help="policy steps of motion trails (default 3)")
     gen.add_argument("--core", choices=["auto", "stock", "fast"], default="auto", help="simulation core (default auto)")
-    gen.add_argument("--labeller", choices=["kg", "provisional"], default="kg",
-                     help="kg: the KG rules (default); provisional: development stand-in, never for shipped models")
+    gen.add_argument("--labeller", choices=["kg"], default="kg", help="kg: the KG rules (the default and only one)")
     gen.add_argument("--quiet", action="store_true", help="no progress bar")
     gen.set_defaults(func=cmd_generate)
     rel = verbs.add_parser("relabel", help="re-label a dataset's collisions from their stored payloads")
     rel.add_argument("dir")
-    rel.add_argument("--labeller", choices=["kg", "provisional"], default="kg")
+    rel.add_argument("--labeller", choices=["kg"], default="kg")
     rel.add_argument("--quiet", action="store_true")
     rel.set_defaults(func=cmd_relabel)
     stats = verbs.add_parser("stats", help="print a dataset's class-count table")

@@ -31,7 +31,7 @@ def write_synthetic_dataset(directory: Path, count: int = 48) -> Path:
     """A dataset directory in the generator's format, without simulating (fast)."""
     rng = np.random.default_rng(0)
     (directory / dataset.IMAGES).mkdir(parents=True)
-    config = dataset.DatasetConfig(scenario="intersection", seed=3, collisions=count, labeller="provisional")
+    config = dataset.DatasetConfig(scenario="intersection", seed=3, collisions=count)
     manifest = {"format": dataset.FORMAT, "config": vars(config), "labeller": {"name": "synthetic", "version": "0"}}
     atomic.write_json(directory / dataset.MANIFEST, manifest)
     lines, seed, episode = [], 0, 0

@@ -16,9 +16,7 @@ COLLISIONS = 4
 
 
 def small_config(**overrides) -> DatasetConfig:
-    # The provisional labeller keeps these tests independent of the KG's content; the KG's own
-    # labelling is checked in test_kg_labeller_labels_generated_collisions.
-    values = {"scenario": "roundabout", "seed": 11, "collisions": COLLISIONS, "labeller": "provisional"}
+    values = {"scenario": "roundabout", "seed": 11, "collisions": COLLISIONS, "labeller": "kg"}
     values.update(overrides)
     return DatasetConfig(**values)
 
@@ -43,7 +41,7 @@ def test_generate_writes_labelled_records_and_frames(reference):
     manifest = dataset.load_manifest(reference)
     samples = dataset.load_samples(reference)
     assert manifest["samples"] == len(samples) == COLLISIONS
-    assert manifest["labeller"]["name"] == "provisional"
+    assert manifest["labeller"]["name"] == "kg"
     assert manifest["dataset_hash"] == dataset.dataset_hash(reference)
     for sample in samples:
         assert sample["label"] in CLASSES
@@ -105,7 +103,7 @@ def test_interrupted_run_resumes_exactly(reference, tmp_path):
 def test_sigkilled_process_resumes_without_loss_or_duplicates(reference, tmp_path):
     out = tmp_path / "killed"
     command = [sys.executable, "-m", "road_judge_node.cli", "dataset", "generate", "--scenario", "roundabout",
-               "--collisions", str(COLLISIONS), "--seed", "11", "--out", str(out), "--labeller", "provisional",
+               "--collisions", str(COLLISIONS), "--seed", "11", "--out", str(out), "--labeller", "kg",
                "--quiet"]
     process = subprocess.Popen(command, cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     episodes = out / dataset.EPISODES

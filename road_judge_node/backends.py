@@ -26,13 +26,13 @@ class VitBackend:
     name = "vit"
     needs_frame = True
 
-    def __init__(self, model_paths: dict[str, str], device: str = "cpu"):
+    def __init__(self, model_paths: dict[str, str], device: str = "cpu", test_time_turns: bool = True):
         from road_judge_node.classifier import LiabilityClassifier, ModelFileError
 
         self.classifiers = {}
         for scenario, path in model_paths.items():
             try:
-                self.classifiers[scenario] = LiabilityClassifier.load(path, device=device)
+                self.classifiers[scenario] = LiabilityClassifier.load(path, device=device, test_time_turns=test_time_turns)
             except ModelFileError as exc:
                 raise BackendError(str(exc)) from exc
 

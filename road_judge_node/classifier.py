@@ -122,6 +122,16 @@ def preprocess(frames: np.ndarray, input_spec: dict) -> np.ndarray:
     return out
 
 
+def trained_quarter_turns(metadata: dict) -> tuple:
+    """The rotations a model saw in training: its scenario's label-preserving quarter turns when it
+    was trained with rotation augmentation (``train_config.rotate``), else none."""
+    if not metadata.get("train_config", {}).get("rotate"):
+        return (0,)
+    from road_sim_node.session import LABEL_PRESERVING_QUARTER_TURNS
+
+    return tuple(LABEL_PRESERVING_QUARTER_TURNS[metadata["scenario"]])
+
+
 def output_widths(metadata: dict) -> list[int]:
     """Logits per output group: the liability classes, then each fact head's values."""
     return [len(CLASSES)] + [len(head["values"]) for head in metadata.get("fact_heads", [])]
@@ -177,19 +187,24 @@ def _reason(exc: Exception) -> str:
 class LiabilityClassifier:
     """A loaded judge ViT in eval mode; ``predict`` is one frame in, (class, probabilities) out."""
 
-    def __init__(self, model, metadata: dict, device: str = "cpu", path: str | None = None):
+    def __init__(self, model, metadata: dict, device: str = "cpu", path: str | None = None,
+                 test_time_turns: bool = False):
         self.model = model
         self.metadata = metadata
         self.device = device
         self.path = path
         self.input_spec = metadata["input"]
+        self.turns = trained_quarter_turns(metadata) if test_time_turns else (0,)
 
     @classmethod
-    def load(cls, path, device: str = "cpu", threads: int | None = 1) -> "LiabilityClassifier":
+    def load(cls, path, device: str = "cpu", threads: int | None = 1,
+             test_time_turns: bool = False) -> "LiabilityClassifier":
         """Load a checkpoint; ``threads`` sets torch's intra-op threads (None: leave as is).
 
         One thread is the default because a single small frame gains nothing from more, and the
         judge shares the CPU with the simulator and the learner: fewer threads, steadier latency.
+        ``test_time_turns``: average the outputs over the label-preserving quarter turns the model
+        was trained with (:func:`trained_quarter_turns`; 2 or 4 network passes per frame, batched).
         """
         import torch
 
@@ -204,7 +219,7 @@ class LiabilityClassifier:
             raise ModelFileError(f"model file {path}: weights do not fit its model spec {metadata['model']}: "
                                  f"{str(exc).splitlines()[0]}") from exc
         model.to(device).eval()
-        classifier = cls(model, metadata, device, str(path))
+        classifier = cls(model, metadata, device, str(path), test_time_turns)
         classifier._warm_up()
         return classifier
 
@@ -232,11 +247,14 @@ class LiabilityClassifier:
         import torch
 
         batch = torch.from_numpy(preprocess(frames, self.input_spec)).to(self.device)
+        if len(self.turns) > 1:  # one batch of every turn of every frame; outputs averaged per frame below
+            batch = torch.cat([torch.rot90(batch, turn, dims=(2, 3)) for turn in self.turns])
         with torch.inference_mode():
             logits = self.model(batch).float()
         groups, begin = [], 0
         for width in output_widths(self.metadata):
-            groups.append(torch.softmax(logits[:, begin:begin + width], dim=1).cpu().numpy())
+            softmax = torch.softmax(logits[:, begin:begin + width], dim=1)
+            groups.append(softmax.reshape(len(self.turns), -1, width).mean(dim=0).cpu().numpy())
             begin += width
         return groups
 

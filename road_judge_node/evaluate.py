@@ -122,7 +122,8 @@ def format_report(result: dict) -> str:
         f"- held out: {'yes' if result['held_out'] else 'NO'} (data base seed {result['data_seed']}, training base seed "
         f"{result['train_seed']}; episodes also in the training/validation data: "
         f"{'not checked' if result['episode_seeds_seen_in_training'] is None else result['episode_seeds_seen_in_training']})",
-        f"- model sha256 `{result['model_sha256'][:16]}`; evaluated {result['time']}",
+        f"- model sha256 `{result['model_sha256'][:16]}`; evaluated {result['time']}; test-time quarter turns "
+        f"{result.get('test_time_turns', [0])}",
         f"- command: `{result['command']}`",
         "",
         "| metric | value | goal |",
@@ -157,9 +158,9 @@ def format_report(result: dict) -> str:
 
 
 def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefix: Path | None = None,
-             progress: bool = True, command: str | None = None) -> dict:
+             progress: bool = True, command: str | None = None, test_time_turns: bool = False) -> dict:
     model_path, data_dir = Path(model_path), Path(data_dir)
-    classifier = LiabilityClassifier.load(model_path, threads=None)
+    classifier = LiabilityClassifier.load(model_path, threads=None, test_time_turns=test_time_turns)
     manifest = load_manifest(data_dir)
     samples = load_samples(data_dir, split)
     if not samples:
@@ -183,6 +184,7 @@ def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefi
         "model": str(model_path), "model_sha256": atomic.sha256(model_path), "data": str(data_dir), "split": split,
         "scenario": manifest["config"]["scenario"], "dataset_hash": digest, "labeller": manifest["labeller"],
         "data_seed": manifest["config"]["seed"], "train_seed": train_seed, "held_out": held_out,
+        "test_time_turns": list(classifier.turns),
         "separate_seed": manifest["config"]["seed"] != train_seed, "episode_seeds_seen_in_training": overlap,
         "metrics": metrics, "fact_accuracy": fact_accuracy(classifier, samples, facts),
         "errors_by_standard": errors_by_standard(samples, labels, predictions),
@@ -200,9 +202,10 @@ def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefi
     if model_manifest.exists():
         document = json.loads(model_manifest.read_text())
         if document.get("sha256") == result["model_sha256"]:
-            document.setdefault("evaluations", {})[f"{digest[:16]}:{split}"] = {
+            turns = "" if result["test_time_turns"] == [0] else ":turns" + "".join(map(str, result["test_time_turns"]))
+            document.setdefault("evaluations", {})[f"{digest[:16]}:{split}{turns}"] = {
                 k: result[k] for k in ("data", "split", "dataset_hash", "held_out", "separate_seed",
-                                       "episode_seeds_seen_in_training", "command", "time")
+                                       "episode_seeds_seen_in_training", "test_time_turns", "command", "time")
             } | {"accuracy": metrics["accuracy"], "weighted_f1": metrics["weighted_f1"],
                  "weighted_precision": metrics["weighted_precision"], "weighted_recall": metrics["weighted_recall"],
                  "recall": {k: v["recall"] for k, v in metrics["per_class"].items()}, "samples": metrics["samples"],
@@ -227,7 +230,8 @@ def _seeds_seen_in_training(train_data: dict, samples: list[dict]) -> int | None
 def cmd_eval(args) -> int:
     prefix = Path(args.report) if args.report else Path(args.model).with_suffix("")
     try:
-        result = evaluate(Path(args.model), Path(args.data), args.split, prefix, progress=not args.quiet)
+        result = evaluate(Path(args.model), Path(args.data), args.split, prefix, progress=not args.quiet,
+                          test_time_turns=args.test_time_turns)
     except (ModelFileError, DatasetError) as exc:
         print(f"road judge eval: {exc}", file=sys.stderr)
         return 2
@@ -248,5 +252,8 @@ def register(verbs) -> None:
     evaluate_parser.add_argument("--report", default=None,
                                  help="report path prefix: writes PREFIX.md, PREFIX.json, PREFIX.confusion.png "
                                       "(default: the model path without .pt)")
+    evaluate_parser.add_argument("--test-time-turns", action="store_true",
+                                 help="average over the label-preserving quarter turns the model was trained with "
+                                      "(what the judge node's test_time_turns parameter does)")
     evaluate_parser.add_argument("--quiet", action="store_true")
     evaluate_parser.set_defaults(func=cmd_eval)

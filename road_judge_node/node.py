@@ -40,6 +40,9 @@ class JudgeNode(Node):
         scenarios = self.declare_parameter("scenarios", ["intersection", "roundabout"], ParameterDescriptor(
             description="scenarios to load ViT models for", **read_only)).value
         device = self.declare_parameter("device", "cpu", ParameterDescriptor(description="torch device of the ViT", **read_only)).value
+        test_time_turns = self.declare_parameter("test_time_turns", True, ParameterDescriptor(
+            description="vit backend: average the ViT over the map's label-preserving quarter turns (2 passes at the "
+                        "intersection, 4 on the roundabout, one batch; more accurate, a few ms slower)", **read_only)).value
         kg_uri = self.declare_parameter("kg_uri", "", ParameterDescriptor(
             description="rules backend: bolt:// URI of a Neo4j/FalkorDB server ('' = start the embedded FalkorDB, "
                         "'memory' = the KG files without a server)", **read_only)).value
@@ -51,7 +54,8 @@ class JudgeNode(Node):
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=10.0, step=0.0)])).value
         self.explainer = None
         if backend == "vit":
-            self.backend = VitBackend({s: model_paths[s] for s in scenarios}, device=device)
+            self.backend = VitBackend({s: model_paths[s] for s in scenarios}, device=device,
+                                      test_time_turns=test_time_turns)
             if explain:
                 self.explainer = RulesBackend(kg_uri or None)
         elif backend == "rules":

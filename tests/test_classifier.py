@@ -200,3 +200,16 @@ def test_rotation_augmentation_uses_only_the_label_preserving_turns(trained, sce
         assert len(turns) == 1
         seen.add(turns[0])
     assert seen == allowed
+
+
+def test_test_time_turns_average_the_trained_rotations(trained):
+    _, model_path, _, _ = trained
+    single = LiabilityClassifier.load(model_path)
+    averaged = LiabilityClassifier.load(model_path, test_time_turns=True)
+    assert single.turns == (0,) and averaged.turns == (0, 2)  # the synthetic set is an intersection one
+    frame = synthetic_frame(1, np.random.default_rng(4))
+    frame[10:40, 20:90] = 255  # an off-centre mark, so the half turn is a different picture
+    turned = np.ascontiguousarray(np.rot90(frame, 2))
+    expected = (single.probabilities(frame[None]) + single.probabilities(turned[None])) / 2
+    assert not np.allclose(single.probabilities(frame[None]), single.probabilities(turned[None]))
+    assert np.allclose(averaged.probabilities(frame[None]), expected, atol=1e-5)

@@ -44,12 +44,11 @@ def collision_frames(scenario: str, count: int, seed: int) -> list[np.ndarray]:
     return frames
 
 
-def bench_vit(scenario: str, count: int, seed: int) -> list[float]:
+def bench_vit(scenario: str, frames: list[np.ndarray], test_time_turns: bool) -> list[float]:
     from road_judge_node.backends import default_model_path
     from road_judge_node.classifier import LiabilityClassifier
 
-    classifier = LiabilityClassifier.load(default_model_path(scenario))
-    frames = collision_frames(scenario, count, seed)
+    classifier = LiabilityClassifier.load(default_model_path(scenario), test_time_turns=test_time_turns)
     classifier.predict(frames[0])  # first call allocates; not a steady-state figure
     latencies = []
     for frame in frames:
@@ -117,8 +116,10 @@ def bench_judge(args) -> int:
     scenarios = ["intersection", "roundabout"] if args.scenario == "both" else [args.scenario]
     for scenario in scenarios:
         print(f"[bench judge] {scenario}: ViT on {args.collisions} collision frames ...", file=sys.stderr, flush=True)
-        vit = bench_vit(scenario, args.collisions, args.seed)
-        print(f"{scenario:<13} ViT predict per collision:        {percentiles(vit)}")
+        frames = collision_frames(scenario, args.collisions, args.seed)
+        print(f"{scenario:<13} ViT predict, one pass:            {percentiles(bench_vit(scenario, frames, False))}")
+        print(f"{scenario:<13} ViT predict, test-time turns:     {percentiles(bench_vit(scenario, frames, True))}"
+              "  (what the judge node runs)")
         print(f"[bench judge] {scenario}: end to end over DDS ({args.backend}) ...", file=sys.stderr, flush=True)
         timer = bench_end_to_end(scenario, args.collisions, args.seed, args.backend)
         print(f"{scenario:<13} judge node, receipt -> verdict:  {percentiles(timer.backend_ms)}")

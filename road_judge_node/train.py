@@ -231,9 +231,8 @@ class Trainer:
         self.val_f = fact_targets(self.val_samples, self.fact_heads)
         self.model_spec = {**self.config.resolved_model(),
                            "num_classes": sum(clf.output_widths({"fact_heads": self.fact_heads}))}
-        from road_sim_node.session import LABEL_PRESERVING_QUARTER_TURNS
-
-        self.quarter_turns = LABEL_PRESERVING_QUARTER_TURNS[data_config["scenario"]] if self.config.rotate else (0,)
+        self.quarter_turns = clf.trained_quarter_turns({"scenario": data_config["scenario"],
+                                                        "train_config": {"rotate": self.config.rotate}})
 
     # --- checkpoints -----------------------------------------------------------------------
     def _metadata(self, history: list[dict], best: dict | None) -> dict:

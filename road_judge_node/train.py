@@ -566,12 +566,13 @@ def register(verbs) -> None:
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--no-rotate", action="store_true",
                        help="no rotation augmentation (default: random label-preserving quarter turns of the map)")
-    train.add_argument("--crop-px", type=int, default=spec["crop_px"], help="centre crop of the frame [px]")
-    train.add_argument("--input-px", type=int, default=spec["input_px"], help="network input side [px]")
-    train.add_argument("--patch-size", type=int, default=model["patch_size"])
-    train.add_argument("--depth", type=int, default=model["depth"])
-    train.add_argument("--embed-dim", type=int, default=model["embed_dim"])
-    train.add_argument("--num-heads", type=int, default=model["num_heads"])
+    train.add_argument("--crop-px", type=int, default=spec["crop_px"], help="centre crop of the frame [px] (default %(default)s)")
+    train.add_argument("--input-px", type=int, default=spec["input_px"], help="network input side [px] (default %(default)s)")
+    train.add_argument("--patch-size", type=int, default=model["patch_size"],
+                       help="token side in pixels of the stem's output (of the input without a stem); default %(default)s")
+    train.add_argument("--depth", type=int, default=model["depth"], help="transformer blocks (default %(default)s)")
+    train.add_argument("--embed-dim", type=int, default=model["embed_dim"], help="token width (default %(default)s)")
+    train.add_argument("--num-heads", type=int, default=model["num_heads"], help="attention heads (default %(default)s)")
     train.add_argument("--conv-stem", default=None, metavar="W1,W2,..|none",
                        help="channel widths of the stride-2 convolution stem before the transformer (timm HybridEmbed; "
                             "tokens then cover 2**len * patch-size pixels); default "

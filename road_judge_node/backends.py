@@ -26,7 +26,7 @@ class VitBackend:
     name = "vit"
     needs_frame = True
 
-    def __init__(self, model_paths: dict[str, str], device: str = "cpu", test_time_turns: bool = True):
+    def __init__(self, model_paths: dict[str, str], device: str = "cpu", test_time_turns: bool = False):
         from road_judge_node.classifier import LiabilityClassifier, ModelFileError
 
         self.classifiers = {}

@@ -232,7 +232,7 @@ class LiabilityClassifier:
 
     def probabilities(self, frames: np.ndarray) -> np.ndarray:
         """N x 3 class probabilities for uint8 frames N x S x S x 3 (batched; evaluation uses it)."""
-        return self.output_groups(frames)[0]
+        return self.output_groups(frames, fact_heads=False)[0]
 
     def facts(self, frame_rgb: np.ndarray) -> dict:
         """The fact heads' reading of one frame: {fact: (value, probability)}; {} for a model without heads."""
@@ -242,8 +242,9 @@ class LiabilityClassifier:
         return {head["fact"]: (head["values"][int(p[0].argmax())], float(p[0].max()))
                 for head, p in zip(self.metadata.get("fact_heads", []), groups)}
 
-    def output_groups(self, frames: np.ndarray) -> list[np.ndarray]:
-        """Softmax of each output group for uint8 frames N x S x S x 3: [liability N x 3, fact head 1, ...]."""
+    def output_groups(self, frames: np.ndarray, fact_heads: bool = True) -> list[np.ndarray]:
+        """Softmax of each output group for uint8 frames N x S x S x 3: [liability N x 3, fact head 1, ...]
+        (only the liability group with ``fact_heads=False``: the live judge's path, ~1 ms cheaper)."""
         import torch
 
         batch = torch.from_numpy(preprocess(frames, self.input_spec)).to(self.device)
@@ -251,11 +252,12 @@ class LiabilityClassifier:
             batch = torch.cat([torch.rot90(batch, turn, dims=(2, 3)) for turn in self.turns])
         with torch.inference_mode():
             logits = self.model(batch).float()
-        groups, begin = [], 0
-        for width in output_widths(self.metadata):
-            softmax = torch.softmax(logits[:, begin:begin + width], dim=1)
-            groups.append(softmax.reshape(len(self.turns), -1, width).mean(dim=0).cpu().numpy())
-            begin += width
+            widths = output_widths(self.metadata) if fact_heads else [len(CLASSES)]
+            groups, begin = [], 0
+            for width in widths:
+                softmax = torch.softmax(logits[:, begin:begin + width], dim=1)
+                groups.append(softmax.reshape(len(self.turns), -1, width).mean(dim=0).cpu().numpy())
+                begin += width
         return groups
 
     def predict(self, frame_rgb: np.ndarray) -> tuple[str, dict[str, float]]:

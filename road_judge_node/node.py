@@ -40,9 +40,10 @@ class JudgeNode(Node):
         scenarios = self.declare_parameter("scenarios", ["intersection", "roundabout"], ParameterDescriptor(
             description="scenarios to load ViT models for", **read_only)).value
         device = self.declare_parameter("device", "cpu", ParameterDescriptor(description="torch device of the ViT", **read_only)).value
-        test_time_turns = self.declare_parameter("test_time_turns", True, ParameterDescriptor(
+        test_time_turns = self.declare_parameter("test_time_turns", False, ParameterDescriptor(
             description="vit backend: average the ViT over the map's label-preserving quarter turns (2 passes at the "
-                        "intersection, 4 on the roundabout, one batch; more accurate, a few ms slower)", **read_only)).value
+                        "intersection, 4 on the roundabout, one batch; a few ms slower, and no more accurate for the "
+                        "shipped models)", **read_only)).value
         kg_uri = self.declare_parameter("kg_uri", "", ParameterDescriptor(
             description="rules backend: bolt:// URI of a Neo4j/FalkorDB server ('' = start the embedded FalkorDB, "
                         "'memory' = the KG files without a server)", **read_only)).value

@@ -117,9 +117,9 @@ def bench_judge(args) -> int:
     for scenario in scenarios:
         print(f"[bench judge] {scenario}: ViT on {args.collisions} collision frames ...", file=sys.stderr, flush=True)
         frames = collision_frames(scenario, args.collisions, args.seed)
-        print(f"{scenario:<13} ViT predict, one pass:            {percentiles(bench_vit(scenario, frames, False))}")
-        print(f"{scenario:<13} ViT predict, test-time turns:     {percentiles(bench_vit(scenario, frames, True))}"
+        print(f"{scenario:<13} ViT predict, one pass:            {percentiles(bench_vit(scenario, frames, False))}"
               "  (what the judge node runs)")
+        print(f"{scenario:<13} ViT predict, test-time turns:     {percentiles(bench_vit(scenario, frames, True))}")
         print(f"[bench judge] {scenario}: end to end over DDS ({args.backend}) ...", file=sys.stderr, flush=True)
         timer = bench_end_to_end(scenario, args.collisions, args.seed, args.backend)
         print(f"{scenario:<13} judge node, receipt -> verdict:  {percentiles(timer.backend_ms)}")

@@ -27,7 +27,14 @@ def synthetic_frame(label: int, rng) -> np.ndarray:
     return frame
 
 
-def write_synthetic_dataset(directory: Path, count: int = 48) -> Path:
+def synthetic_facts(label: int) -> dict:
+    """Rule facts that follow the frame's class: one learnable head (ego.region), one constant fact
+    (no head: a single value teaches nothing), one fact missing in some samples (ignored there)."""
+    return {"ego": {"region": ["ring", "entry", "exit"][label], "vehicle_class": "car"},
+            "other": {"in_roundabout": True} if label else {}}
+
+
+def write_synthetic_dataset(directory: Path, count: int = 48, facts: bool = False) -> Path:
     """A dataset directory in the generator's format, without simulating (fast)."""
     rng = np.random.default_rng(0)
     (directory / dataset.IMAGES).mkdir(parents=True)
@@ -48,7 +55,9 @@ def write_synthetic_dataset(directory: Path, count: int = 48) -> Path:
         (directory / image).write_bytes(png.tobytes())
         lines.append({"episode": episode, "seed": seed, "split": split, "outcome": "crash", "notes": [],
                       "sample": {"image": image, "image_sha256": str(episode), "label": CLASSES[label],
-                                 "verdict": {"liability_class": CLASSES[label]}, "collision": {},
+                                 "verdict": {"liability_class": CLASSES[label],
+                                             **({"facts": synthetic_facts(label)} if facts else {})},
+                                 "collision": {},
                                  "behaviour": "synthetic", "episode_seed": seed}})
         episode += 1
     (directory / dataset.EPISODES).write_text("".join(json.dumps(line) + "\n" for line in lines))
@@ -213,3 +222,24 @@ def test_test_time_turns_average_the_trained_rotations(trained):
     expected = (single.probabilities(frame[None]) + single.probabilities(turned[None])) / 2
     assert not np.allclose(single.probabilities(frame[None]), single.probabilities(turned[None]))
     assert np.allclose(averaged.probabilities(frame[None]), expected, atol=1e-5)
+
+
+def test_fact_heads_are_trained_stored_and_read(tmp_path):
+    data = write_synthetic_dataset(tmp_path / "data", facts=True)
+    model_path = tmp_path / "judge_intersection.pt"
+    result = Trainer(tiny_config(epochs=2), data, model_path, tmp_path / "run", progress=False).run()
+    metadata = torch.load(model_path, weights_only=True)["metadata"]
+    # ego.vehicle_class has one value and other.in_roundabout only "True": no head for either.
+    assert metadata["fact_heads"] == [{"fact": "ego.region", "values": ["entry", "exit", "ring"]}]
+    assert metadata["model"]["num_classes"] == len(CLASSES) + 3
+    assert set(result["best"]["val_metrics"]["fact_accuracy"]) == {"ego.region"}
+    classifier = LiabilityClassifier.load(model_path)
+    readings = classifier.facts(synthetic_frame(2, np.random.default_rng(2)))
+    assert set(readings) == {"ego.region"} and readings["ego.region"][0] in {"entry", "exit", "ring"}
+    assert classifier.probabilities(synthetic_frame(2, np.random.default_rng(2))[None]).shape == (1, len(CLASSES))
+    from road_judge_node.evaluate import evaluate
+
+    report = evaluate(model_path, data, "val", tmp_path / "report", progress=False)
+    assert set(report["fact_accuracy"]) == {"ego.region"}
+    assert sum(e["samples"] for e in report["errors_by_standard"]) == report["metrics"]["samples"]
+    assert "Fact heads" in (tmp_path / "report.md").read_text()

@@ -137,6 +137,17 @@ def output_widths(metadata: dict) -> list[int]:
     return [len(CLASSES)] + [len(head["values"]) for head in metadata.get("fact_heads", [])]
 
 
+def split_outputs(outputs, metadata: dict, fact_heads: bool = True) -> list:
+    """The network's N x outputs as its groups [liability N x 3, fact head 1, ...] (the liability
+    group alone with ``fact_heads=False``); works on torch tensors and numpy arrays."""
+    widths = output_widths(metadata) if fact_heads else [len(CLASSES)]
+    groups, begin = [], 0
+    for width in widths:
+        groups.append(outputs[:, begin:begin + width])
+        begin += width
+    return groups
+
+
 def check_frame_shape(frame: np.ndarray, input_spec: dict) -> None:
     size = input_spec["frame_size"]
     if frame.shape != (size, size, 3) or frame.dtype != np.uint8:
@@ -252,13 +263,8 @@ class LiabilityClassifier:
             batch = torch.cat([torch.rot90(batch, turn, dims=(2, 3)) for turn in self.turns])
         with torch.inference_mode():
             logits = self.model(batch).float()
-            widths = output_widths(self.metadata) if fact_heads else [len(CLASSES)]
-            groups, begin = [], 0
-            for width in widths:
-                softmax = torch.softmax(logits[:, begin:begin + width], dim=1)
-                groups.append(softmax.reshape(len(self.turns), -1, width).mean(dim=0).cpu().numpy())
-                begin += width
-        return groups
+            return [torch.softmax(group, dim=1).reshape(len(self.turns), -1, group.shape[1]).mean(dim=0).cpu().numpy()
+                    for group in split_outputs(logits, self.metadata, fact_heads)]
 
     def predict(self, frame_rgb: np.ndarray) -> tuple[str, dict[str, float]]:
         """Liability class and class probabilities of one rgb8 frame; ValueError on a wrong shape or dtype."""

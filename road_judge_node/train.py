@@ -457,7 +457,8 @@ class Trainer:
                 loss_sum += float(criterion(logits, target)) * len(batch)
                 predictions.append(logits.argmax(1).cpu().numpy())
                 fact_predictions.append(np.stack([group.argmax(1).cpu().numpy()
-                                                  for group in FactLoss.groups(outputs, self.fact_heads)], axis=1)
+                                                  for group in clf.split_outputs(outputs, {"fact_heads": self.fact_heads})[1:]],
+                                                 axis=1)
                                         if self.fact_heads else np.zeros((len(batch), 0), np.int64))
         facts = np.concatenate(fact_predictions)
         accuracy = {}
@@ -474,21 +475,14 @@ class FactLoss:
     def __init__(self, heads: list[dict], weight: float):
         self.heads, self.weight = heads, weight
 
-    @staticmethod
-    def groups(outputs, heads: list[dict]) -> list:
-        groups, begin = [], len(CLASSES)
-        for head in heads:
-            groups.append(outputs[:, begin:begin + len(head["values"])])
-            begin += len(head["values"])
-        return groups
-
     def __call__(self, outputs, targets):
         import torch
 
         if not self.heads or self.weight <= 0:
             return outputs.new_zeros(())
         losses = [torch.nn.functional.cross_entropy(group, targets[:, h], ignore_index=-1)
-                  for h, group in enumerate(self.groups(outputs, self.heads)) if bool((targets[:, h] >= 0).any())]
+                  for h, group in enumerate(clf.split_outputs(outputs, {"fact_heads": self.heads})[1:])
+                  if bool((targets[:, h] >= 0).any())]
         return self.weight * torch.stack(losses).mean() if losses else outputs.new_zeros(())
 
 

@@ -11,6 +11,7 @@ is counted twice.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import os
 import subprocess
@@ -159,12 +160,11 @@ def _truncate_episode_log(path: Path, timesteps: int, envs: int) -> list[int]:
         env = int(row["env"])
         if env < envs:
             following[env] = max(following[env], int(row["episode"]) + 1)
-    tmp = path.with_suffix(".tmp")
-    with tmp.open("w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=EPISODE_FIELDS)
-        writer.writeheader()
-        writer.writerows(rows)
-    os.replace(tmp, path)
+    text = io.StringIO(newline="")
+    writer = csv.DictWriter(text, fieldnames=EPISODE_FIELDS)
+    writer.writeheader()
+    writer.writerows(rows)
+    atomic.write_bytes(path, text.getvalue().encode())
     return following
 
 
@@ -213,9 +213,9 @@ def make_callbacks(out: Path, config: TrainConfig, start_timesteps: int):
             return True
 
         def save_checkpoint(self) -> None:
-            tmp = out / "checkpoint.tmp.zip"
-            self.model.save(tmp)
-            os.replace(tmp, out / "checkpoint.zip")
+            archive = io.BytesIO()
+            self.model.save(archive)
+            atomic.write_bytes(out / "checkpoint.zip", archive.getvalue())
             atomic.write_json(out / "checkpoint.json", {"num_timesteps": self.model.num_timesteps,
                                                           "saved_at": time.strftime("%Y-%m-%dT%H:%M:%S")})
 

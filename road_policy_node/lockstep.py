@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
+import time
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
 from msgs_json import topics
@@ -13,8 +15,10 @@ class LockStepDriver(Node):
     """Resets, answers every observation with one action naming its step, reports each episode.
 
     Subclasses choose actions (``choose_action``). With ``episodes`` > 0 the node marks itself
-    finished afterwards, which ends a launched graph. Verdicts on the ego's collisions are kept
-    so an episode line can say who was responsible.
+    finished afterwards, which ends a launched graph. After a crash, while a judge publishes
+    verdicts, the next reset waits for the crash's verdict (up to ``verdict_wait_s``), as the
+    trainer's environment does: the episode line then says who was responsible, and the
+    simulator's reset does not compete with the judge for the CPU while it decides.
     """
 
     def __init__(self, node_name: str, **kwargs):
@@ -25,6 +29,11 @@ class LockStepDriver(Node):
         ).value
         self.first_episode = self.declare_parameter(
             "first_episode", 0, ParameterDescriptor(description="number of the first episode to request")).value
+        self.verdict_wait_s = self.declare_parameter(
+            "verdict_wait_s", 2.0, ParameterDescriptor(
+                description="after a crash, how long the next reset waits for the judge's verdict [s] (0: no wait; "
+                            "no wait either when no judge publishes verdicts)",
+                floating_point_range=[FloatingPointRange(from_value=0.0, to_value=60.0, step=0.0)])).value
         self.gate = MessageGate(self)
         self.action_pub = self.gate.publisher(topics.ACTION)
         self.gate.subscribe(topics.OBSERVATION, self.on_observation)
@@ -35,9 +44,12 @@ class LockStepDriver(Node):
         self.episode_log: list[dict] = []
         self.verdicts: dict[str, dict] = {}
         self.finished = False
+        self.awaiting_verdict: tuple[str, float] | None = None
+        """(collision id, monotonic time the episode ended) while the next reset waits for a verdict."""
         self.episode = self.first_episode
         self._started = False
         self._start_timer = self.create_timer(0.1, self._start_when_connected)
+        self.create_timer(0.05, self._give_up_waiting)
 
     # --- what subclasses provide -----------------------------------------------------------
     def start_episode(self) -> str:
@@ -69,15 +81,41 @@ class LockStepDriver(Node):
 
     def on_verdict(self, verdict: dict) -> None:
         self.verdicts[verdict["collision_id"]] = verdict
+        if self.awaiting_verdict is not None and self.awaiting_verdict[0] == verdict["collision_id"]:
+            self.awaiting_verdict = None
+            self._next_episode()
 
     def on_episode(self, episode: dict) -> None:
-        if self.finished or episode["episode"] != self.episode:
+        if self.finished or episode["episode"] != self.episode or self.awaiting_verdict is not None:
             return
         self.episodes_done += 1
         self.outcomes[episode["outcome"]] = self.outcomes.get(episode["outcome"], 0) + 1
         self.episode_log.append(episode)
+        collision_id = episode["collision_id"]
+        if (collision_id and collision_id not in self.verdicts and self.verdict_wait_s > 0
+                and self.count_publishers(topics.VERDICT.name) > 0):
+            self.awaiting_verdict = (collision_id, time.monotonic())
+            return
+        self._next_episode()
+
+    def _give_up_waiting(self) -> None:
+        if self.awaiting_verdict is None or time.monotonic() - self.awaiting_verdict[1] < self.verdict_wait_s:
+            return
+        self.get_logger().warning(f"no verdict on {self.awaiting_verdict[0]} within {self.verdict_wait_s}s; going on")
+        self.awaiting_verdict = None
+        self._next_episode()
+
+    def _next_episode(self) -> None:
+        episode = self.episode_log[-1]
         label = f" ({self.current_label})" if self.current_label else ""
-        self.get_logger().info(f"episode {episode['episode']}{label}: {episode['outcome']} after {episode['steps']} steps")
+        verdict = self.verdicts.pop(episode["collision_id"], None) if episode["collision_id"] else None
+        episode["verdict"] = verdict
+        judged = ""
+        if verdict is not None:
+            judged = (f"; judge: {verdict['liability_class']} (ratio {verdict['liability_ratio']})" if verdict["error"] is None
+                      else f"; judge error: {verdict['error']}")
+        self.get_logger().info(f"episode {episode['episode']}{label}: {episode['outcome']} after {episode['steps']} steps{judged}")
+        self.verdicts.clear()  # verdicts of earlier episodes (late or duplicated) are of no further use
         if self.episodes_wanted and self.episodes_done >= self.episodes_wanted:
             self.finished = True
             return

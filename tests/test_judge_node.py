@@ -136,3 +136,30 @@ def test_missing_or_corrupt_model_stops_start_up_naming_the_file(ros_context, tm
     with pytest.raises(BackendError, match=str(path)):
         JudgeNode("road_judge", context=ros_context, parameter_overrides=[
             Parameter("model_intersection", value=str(path)), Parameter("scenarios", value=["intersection"])])
+
+
+def test_a_driver_waits_for_each_crash_verdict_before_the_next_reset(ros_context):
+    from kg.testing import shared_store
+    from road_policy_node.driver_node import DriverNode
+
+    store = shared_store()
+    sim = SimNode("road_sim", context=ros_context, parameter_overrides=[Parameter("seed", value=7), Parameter("density", value=1.5)])
+    judge = JudgeNode("road_judge", context=ros_context, parameter_overrides=[
+        Parameter("backend", value="rules"), Parameter("kg_uri", value=store.uri)])
+    driver = DriverNode("road_driver", context=ros_context, parameter_overrides=[
+        Parameter("driver", value="aggressive"), Parameter("episodes", value=4)])
+    executor = executor_with(sim, judge, driver)
+    try:
+        assert spin_until(executor, lambda: driver.finished, timeout_s=240)
+        crashes = [e for e in driver.episode_log if e["outcome"] == "crash"]
+        assert crashes, "seed 7 at density 1.5 gives the aggressive driver a crash in 4 episodes"
+        for episode in driver.episode_log:
+            if episode["outcome"] == "crash":
+                assert episode["verdict"] is not None and episode["verdict"]["collision_id"] == episode["collision_id"]
+            else:
+                assert episode["verdict"] is None
+        assert judge.verdicts == len(crashes)
+    finally:
+        executor.shutdown()
+        for node in (driver, judge, sim):
+            node.destroy_node()

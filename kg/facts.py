@@ -33,7 +33,8 @@ SPEED_TOLERANCE_MPS = 0.1   # numerical tolerance before a party counts as over 
 
 NOT_MODELLED = {
     "indicator_used": "highway-env has no turn indicators (reference 3.1: treat F14 as unknown, never as a breach)",
-    "checked_behind": "highway-env vehicles never reverse, so checking behind is not observable",
+    "checked_behind": "highway-env vehicles reverse only when their car-following model brakes below zero "
+                      "speed; they never look behind, so checking behind is not observable",
 }
 
 

@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from road import atomic
+from road_sim_node.frame_style import BEV_STYLE, LEGACY_BEV_STYLE
 
 CLASSES = ("primary", "shared", "secondary")
 SPLITS = ("train", "val", "test")
@@ -86,6 +87,9 @@ class DatasetConfig:
     """BEV frame side [m]."""
     frame_history: int = 3
     """Policy steps of motion trails in the frame (the motion cue: who came from where, who turned)."""
+    bev_style: int = BEV_STYLE
+    """What the frames show (road_sim_node.frame_style.BEV_STYLE); fixed by the simulator code, recorded so a
+    resume and a model's training check that all frames were drawn alike."""
     core: str = "auto"
     """Simulator core: stock | fast | auto (fast when road_sim_node.fast_core is installed)."""
     labeller: str = "kg"
@@ -100,6 +104,7 @@ class DatasetConfig:
             (self.collisions >= 1, "collisions", ">= 1"),
             (self.core in ("stock", "fast", "auto"), "core", "stock, fast or auto"),
             (self.labeller == "kg", "labeller", "kg"),
+            (self.bev_style == BEV_STYLE, "bev_style", f"{BEV_STYLE}, the style this simulator draws"),
         ]
         for ok, name, expected in checks:
             if not ok:
@@ -422,6 +427,9 @@ def _check_resumable(manifest: dict, config: DatasetConfig, labeller, path: Path
     for item in fields(DatasetConfig):
         if item.name == "collisions":
             continue  # a resume may ask for more collisions than the killed run did
+        if item.name == "bev_style" and stored.get("bev_style", LEGACY_BEV_STYLE) != config.bev_style:
+            raise DatasetError(f"{path}: its frames are BEV style {stored.get('bev_style', LEGACY_BEV_STYLE)}, this "
+                               f"simulator draws style {config.bev_style}; generate into a new --out")
         if stored.get(item.name) != getattr(config, item.name):
             raise DatasetError(f"{path}: config.{item.name} is {stored.get(item.name)!r} but this run asks for "
                                f"{getattr(config, item.name)!r}; use another --out or the same options")

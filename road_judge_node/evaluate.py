@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from road import atomic
-from road_judge_node.classifier import CLASSES, LiabilityClassifier, ModelFileError
+from road_judge_node.classifier import CLASSES, LiabilityClassifier, ModelFileError, frame_mismatch
 from road_judge_node.dataset import DatasetError, command_line, dataset_hash, load_manifest, load_samples
 from road_judge_node.train import manifest_path_of, metrics_of
 
@@ -168,6 +168,9 @@ def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefi
     if manifest["config"]["scenario"] != classifier.metadata.get("scenario"):
         raise DatasetError(f"{data_dir}: scenario {manifest['config']['scenario']!r}, but {model_path} judges "
                            f"{classifier.metadata.get('scenario')!r}")
+    mismatch = frame_mismatch(classifier.input_spec, manifest["config"])
+    if mismatch:
+        raise DatasetError(f"{data_dir / 'manifest.json'}: {mismatch}")
     labels = np.array([CLASSES.index(s["label"]) for s in samples])
     predictions, facts = predict_samples(classifier, samples, progress=progress)
     metrics = metrics_of(labels, predictions)

@@ -212,11 +212,9 @@ class Trainer:
         self.data_manifest = manifest
         data_config = manifest["config"]
         spec = self.config.input
-        for key in ("frame_size", "view_m", "frame_history"):
-            data_key = "image_size" if key == "frame_size" else key
-            if spec[key] != data_config[data_key]:
-                raise DatasetError(f"{self.data_dir / 'manifest.json'}: config.{data_key} is {data_config[data_key]!r} "
-                                   f"but the input spec says {key}={spec[key]!r}")
+        mismatch = clf.frame_mismatch(spec, data_config)
+        if mismatch:
+            raise DatasetError(f"{self.data_dir / 'manifest.json'}: {mismatch}")
         self.dataset_hash = manifest.get("dataset_hash") or dataset_hash(self.data_dir)
         self.train_samples = load_samples(self.data_dir, "train")
         self.val_samples = load_samples(self.data_dir, "val")

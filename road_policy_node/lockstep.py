@@ -32,7 +32,8 @@ class LockStepDriver(Node):
         self.verdict_wait_s = self.declare_parameter(
             "verdict_wait_s", 2.0, ParameterDescriptor(
                 description="after a crash, how long the next reset waits for the judge's verdict [s] (0: no wait; "
-                            "no wait either when no judge publishes verdicts)",
+                            "no wait either when no judge publishes verdicts); keep it above the judge's frame_wait_s "
+                            "(1 s) so its error verdicts still arrive",
                 floating_point_range=[FloatingPointRange(from_value=0.0, to_value=60.0, step=0.0)])).value
         self.gate = MessageGate(self)
         self.action_pub = self.gate.publisher(topics.ACTION)
@@ -44,6 +45,8 @@ class LockStepDriver(Node):
         self.episode_log: list[dict] = []
         self.verdicts: dict[str, dict] = {}
         self.finished = False
+        self.verdicts_missed = 0
+        """Crashes whose verdict did not arrive within ``verdict_wait_s`` (a judge down or overloaded)."""
         self.awaiting_verdict: tuple[str, float] | None = None
         """(collision id, monotonic time the episode ended) while the next reset waits for a verdict."""
         self.episode = self.first_episode
@@ -101,7 +104,9 @@ class LockStepDriver(Node):
     def _give_up_waiting(self) -> None:
         if self.awaiting_verdict is None or time.monotonic() - self.awaiting_verdict[1] < self.verdict_wait_s:
             return
-        self.get_logger().warning(f"no verdict on {self.awaiting_verdict[0]} within {self.verdict_wait_s}s; going on")
+        self.verdicts_missed += 1
+        self.get_logger().warning(f"no verdict on {self.awaiting_verdict[0]} within {self.verdict_wait_s}s; going on "
+                                  f"(missed so far: {self.verdicts_missed})")
         self.awaiting_verdict = None
         self._next_episode()
 

@@ -2,9 +2,9 @@
 
 pygame under ``SDL_VIDEODRIVER=dummy`` draws black frames and doubles highway-env's step cost, so
 ROAD renders its own view: north-up, centred on the ego, road and markings from the lane geometry
-(pre-drawn once per map), vehicles as oriented boxes with a darker front, and each vehicle's recent
-path as a fading trail (the motion cue a single frame lacks). The same state always gives the same
-pixels.
+(pre-drawn once per map), vehicles as oriented boxes with a darker front, lit white reversing lamps
+across the rear of a vehicle that is moving backwards, and each vehicle's recent path as a fading
+trail (the motion cue a single frame lacks). The same state always gives the same pixels.
 """
 
 from __future__ import annotations
@@ -16,11 +16,18 @@ import cv2
 import numpy as np
 from highway_env.road.lane import LineType
 
+from road_sim_node.frame_style import BEV_STYLE  # noqa: F401  (what this module draws; see frame_style)
+
 BACKGROUND = (46, 64, 46)
 ROAD = (96, 96, 96)
 MARKING = (235, 235, 235)
 EGO = (0, 220, 0)
 OTHER = (70, 110, 235)
+REVERSING_LAMP = (255, 255, 255)
+REVERSING_MPS = -0.1
+"""Speed below which a vehicle shows its reversing lamps: the threshold of the rules' ``reversing``
+fact (kg.facts.REVERSING_MPS), so the frame shows exactly what the label reads. A reversing vehicle
+otherwise differs from a slow forward one by about one pixel of trail."""
 GIVE_WAY_LANE_PRIORITY = 1
 """Minor-road approaches (north-south, priority 1) get a give-way line at the junction entry."""
 
@@ -136,6 +143,9 @@ class BevRenderer:
             cv2.fillPoly(frame, [corners], colour)
             front = to_frame(_box_corners(x + 0.375 * length * math.cos(heading), y + 0.375 * length * math.sin(heading), heading, length / 4, width))
             cv2.fillPoly(frame, [front], tuple(int(c * 0.45) for c in colour))
+            if track[-1][3] < REVERSING_MPS:
+                rear_x, rear_y = x - 0.4 * length * math.cos(heading), y - 0.4 * length * math.sin(heading)
+                cv2.fillPoly(frame, [to_frame(_box_corners(rear_x, rear_y, heading, length / 5, width))], REVERSING_LAMP)
         return frame
 
     def _draw_trail(self, frame, to_frame, track, colour) -> None:

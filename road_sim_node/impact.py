@@ -55,6 +55,10 @@ class FrameObserver:
     vehicles mid-episode, and a new vehicle could reuse a dead one's id() and inherit its record."""
     crashed_before: set = field(default_factory=set)
     impact: Impact | None = None
+    impact_scene: list | None = None
+    """Every vehicle at the impact frame as (track, length, width, is_ego), tracks copied then: the
+    collision's BEV frame is drawn from this, so it shows the instant the rules judge (highway-env
+    goes on simulating, and braking both parties, for the rest of the policy step)."""
     active: bool = False
     frame: int = 0
     progress_m: float = 0.0
@@ -64,6 +68,7 @@ class FrameObserver:
         self.records.clear()
         self.crashed_before.clear()
         self.impact = None
+        self.impact_scene = None
         self.frame = 0
         self.progress_m = 0.0
         self.active = True
@@ -117,6 +122,9 @@ class FrameObserver:
         self.progress_m += self._forward_speed(ego) / self.env.config["simulation_frequency"]
         if ego.crashed and self.impact is None:
             self.impact = self._capture_impact(ego, now)
+            if self.impact is not None:
+                self.impact_scene = [(tuple(record.track), vehicle.LENGTH, vehicle.WIDTH, vehicle is ego)
+                                     for vehicle, record in self.records.items() if vehicle in self.env.road.vehicles]
         self.crashed_before.update(v for v in self.env.road.vehicles if v.crashed)
 
     @staticmethod

@@ -6,6 +6,7 @@ this one class, so what a test checks is what the graph publishes.
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -196,8 +197,9 @@ class SimSession:
             outcome = "crash" if terms["crashed"] else "arrival" if terms["arrived"] else "off_road"
         elif truncated:
             outcome = "timeout"
-        result = StepResult(observation={}, bev=self.render())
-        if terms["crashed"] and self.collision_id is None:
+        collides_now = terms["crashed"] and self.collision_id is None
+        result = StepResult(observation={}, bev=self.render(at_impact=collides_now))
+        if collides_now:
             result.collision = self._collision(stamp)
             if result.collision is None:
                 result.notes.append("ego crashed but no partner could be identified; no collision event")
@@ -260,13 +262,19 @@ class SimSession:
             self._renderer = BevRenderer(canvas, cfg.image_size, cfg.view_m, trail_frames)
         return self._renderer
 
-    def render(self) -> np.ndarray:
+    def render(self, at_impact: bool = False) -> np.ndarray:
+        """The BEV frame now, or (``at_impact``, once the ego has crashed) at the impact frame."""
         env, ego = self.env, self.env.vehicle
-        radius = self.config.view_m * 0.75
+        radius = self.config.view_m * 0.75 + 30
+        scene = env.observer.impact_scene if at_impact else None
+        centre = next((track[-1][:2] for track, _, _, is_ego in scene if is_ego), None) if scene else None
+        if centre is not None:
+            vehicles = [entry for entry in scene if math.dist(entry[0][-1][:2], centre) <= radius]
+            return self.renderer.render(np.asarray(centre), vehicles)
         records = env.observer.records
         vehicles = []
         for vehicle in env.road.vehicles:
-            if np.linalg.norm(vehicle.position - ego.position) > radius + 30:
+            if np.linalg.norm(vehicle.position - ego.position) > radius:
                 continue
             record = records.get(vehicle)
             track = record.track if record is not None else [env.observer._state(vehicle)]

@@ -166,6 +166,32 @@ def test_weights_that_do_not_fit_the_spec_are_reported(trained, tmp_path):
         LiabilityClassifier.load(bad)
 
 
+def test_a_model_trained_on_another_bev_style_is_refused(trained, tmp_path):
+    document = torch.load(trained[1], weights_only=True)
+    del document["metadata"]["input"]["bev_style"]  # made before styles were recorded: style 1
+    old = tmp_path / "judge_style1.pt"
+    torch.save(document, old)
+    with pytest.raises(ModelFileError, match="judge_style1.pt.*style 1.*draws style"):
+        LiabilityClassifier.load(old)
+
+
+def test_frames_of_another_bev_style_are_refused_by_training_and_evaluation(trained, tmp_path):
+    from road_judge_node.evaluate import evaluate
+
+    spec = clf.default_input_spec()
+    assert clf.frame_mismatch(spec, vars(dataset.DatasetConfig())) is None
+    old_config = {k: v for k, v in vars(dataset.DatasetConfig()).items() if k != "bev_style"}
+    assert "bev_style" in clf.frame_mismatch(spec, old_config)
+    data = write_synthetic_dataset(tmp_path / "style1")
+    manifest = json.loads((data / dataset.MANIFEST).read_text())
+    manifest["config"]["bev_style"] = 1
+    atomic.write_json(data / dataset.MANIFEST, manifest)
+    with pytest.raises(dataset.DatasetError, match="config.bev_style: the frames are BEV style 1 "):
+        evaluate(trained[1], data, split="test", progress=False)
+    with pytest.raises(dataset.DatasetError, match="config.bev_style: the frames are BEV style 1 "):
+        Trainer(tiny_config(), data, tmp_path / "m.pt", tmp_path / "run", progress=False).run()
+
+
 def test_weighted_metrics_match_a_hand_computed_example():
     labels = np.array([0, 0, 0, 1, 2, 2])
     predictions = np.array([0, 0, 1, 1, 2, 0])

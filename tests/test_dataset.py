@@ -138,6 +138,18 @@ def test_resume_with_other_options_is_refused(reference, tmp_path):
         dataset.generate(small_config(frame_history=1), out, progress=False)
 
 
+def test_resume_of_frames_in_an_older_bev_style_is_refused(tmp_path):
+    import json
+
+    out = tmp_path / "style1"
+    dataset.generate(small_config(collisions=1), out, progress=False)
+    manifest = json.loads((out / dataset.MANIFEST).read_text())
+    del manifest["config"]["bev_style"]  # as written before styles were recorded
+    (out / dataset.MANIFEST).write_text(json.dumps(manifest))
+    with pytest.raises(DatasetError, match="frames are BEV style 1, this simulator draws style 2; generate into a new"):
+        dataset.generate(small_config(collisions=2), out, progress=False)
+
+
 def test_resume_after_an_equivalent_simulator_change_is_verified_by_replay(reference, tmp_path, monkeypatch):
     out = tmp_path / "sim-changed"
     dataset.generate(small_config(collisions=1), out, progress=False)

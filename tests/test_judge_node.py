@@ -158,8 +158,31 @@ def test_a_driver_waits_for_each_crash_verdict_before_the_next_reset(ros_context
                 assert episode["verdict"] is not None and episode["verdict"]["collision_id"] == episode["collision_id"]
             else:
                 assert episode["verdict"] is None
-        assert judge.verdicts == len(crashes)
+        assert judge.verdicts == len(crashes) and driver.verdicts_missed == 0
     finally:
         executor.shutdown()
         for node in (driver, judge, sim):
+            node.destroy_node()
+
+
+def test_a_driver_goes_on_after_verdict_wait_s_when_a_judge_stays_silent(ros_context):
+    from rclpy.node import Node
+
+    from road_policy_node.driver_node import DriverNode
+
+    sim = SimNode("road_sim", context=ros_context, parameter_overrides=[Parameter("seed", value=7), Parameter("density", value=1.5)])
+    silent_judge = Node("silent_judge", context=ros_context)
+    silent_judge.create_publisher(String, topics.VERDICT.name, qos(topics.VERDICT))  # a judge that never answers
+    driver = DriverNode("road_driver", context=ros_context, parameter_overrides=[
+        Parameter("driver", value="aggressive"), Parameter("episodes", value=4), Parameter("verdict_wait_s", value=0.3)])
+    executor = executor_with(sim, silent_judge, driver)
+    try:
+        assert spin_until(executor, lambda: driver.finished, timeout_s=240)
+        crashes = [e for e in driver.episode_log if e["outcome"] == "crash"]
+        assert crashes and all(e["verdict"] is None for e in crashes)
+        assert driver.verdicts_missed == len(crashes), "each crash waited for the silent judge, then went on"
+        assert driver.episodes_done == 4
+    finally:
+        executor.shutdown()
+        for node in (driver, silent_judge, sim):
             node.destroy_node()

@@ -5,6 +5,8 @@ import pytest
 from highway_env import utils
 
 from msgs_json import codec
+from kg import facts
+from road_sim_node import bev
 from road_sim_node.bev import EGO
 from road_sim_node.session import LABEL_PRESERVING_QUARTER_TURNS, EpisodeOver, SimConfig, SimSession
 
@@ -66,6 +68,43 @@ def test_bev_frame_is_small_rgb8_with_the_ego_in_green_at_the_centre():
     centre = frame[120:136, 120:136].reshape(-1, 3)
     assert (centre == np.array(EGO, np.uint8)).all(axis=1).sum() >= 10
     assert (session.render() == frame).all(), "rendering is deterministic"
+
+
+def test_reversing_lamps_light_exactly_when_the_rules_read_reversing():
+    assert bev.REVERSING_MPS == facts.REVERSING_MPS
+    session = SimSession(SimConfig(scenario="intersection", seed=2))
+    session.reset(0)
+    renderer = session.renderer
+    centre = np.array(session.env.vehicle.position)
+    lamp = np.array(bev.REVERSING_LAMP, np.uint8)
+
+    def lamp_pixels(speed):
+        # One vehicle heading east (+x) 8 m ahead of the view centre, at ``speed``.
+        track = [(centre[0] + 8.0 - 0.1 * k, centre[1], 0.0, speed) for k in range(4)][::-1]
+        frame = renderer.render(centre, [(track, 5.0, 2.0, False)])
+        return np.argwhere((frame == lamp).all(axis=2))
+
+    assert len(lamp_pixels(0.0)) == 0 and len(lamp_pixels(facts.REVERSING_MPS + 0.01)) == 0
+    lit = lamp_pixels(facts.REVERSING_MPS - 0.01)
+    assert len(lit) >= 8
+    # The lamps are at the rear (west end) of the box: x from 5.5 to 6.5 m ahead of the centre.
+    ppm = renderer.canvas.pixels_per_m
+    assert (lit[:, 1] < 128 + 7.0 * ppm).all() and (lit[:, 1] > 128 + 5.0 * ppm).all()
+
+
+@pytest.mark.parametrize("scenario", ["intersection", "roundabout"])
+def test_the_collision_frame_shows_the_impact_instant(scenario):
+    session = SimSession(SimConfig(scenario=scenario, seed=11, density=1.5))
+    collision, result = drive_until_collision(session, "FASTER")
+    scene = session.env.observer.impact_scene
+    assert [entry[0][-1][:2] for entry in scene if entry[3]] == [pytest.approx(collision["ego"]["position"])]
+    partner = [entry for entry in scene if entry[0][-1][:2] == pytest.approx(collision["other"]["position"])]
+    assert len(partner) == 1 and partner[0][0][-1][3] == pytest.approx(collision["other"]["speed_mps"])
+    assert (result.bev == session.render(at_impact=True)).all()
+    # highway-env simulates the rest of the policy step after the impact (here the impact is mid-step),
+    # moving and braking the parties: the frame of "now" differs from the collision frame.
+    assert session.env.observer.impact.time_s < session.env.observer.time_s
+    assert not (result.bev == session.render()).all()
 
 
 def test_lock_step_refuses_invalid_actions_and_steps_after_the_end():

@@ -1,0 +1,13 @@
+"""Which version of the bird's-eye picture the simulator draws (no imports: the judge reads it cheaply).
+
+A judge model learns one picture. Datasets and model checkpoints record the style their frames were
+drawn in, and the judge refuses a model trained on another style rather than misread new frames.
+"""
+
+BEV_STYLE = 2
+"""1: vehicles as boxes with darker fronts, and motion trails; the frame of a collision step drawn at
+the end of the step. 2: + white reversing lamps on a vehicle moving backwards, and the frame of a
+collision step drawn at the impact instant (the states the rules judge)."""
+
+LEGACY_BEV_STYLE = 1
+"""The style of datasets and models made before the style was recorded."""

@@ -115,10 +115,11 @@ class DemoMonitor(Node):
 
 
 def draw_strip(frames: list[np.ndarray], collision: dict, verdict: dict | None, path: Path) -> Path:
-    """Key frames side by side (oldest first, the crash step last) with the verdict written under them."""
+    """Key frames side by side, oldest first, with the verdict written under them; the last is the
+    frame the collision names, drawn at the impact instant."""
     tiles = [cv2.cvtColor(f, cv2.COLOR_RGB2BGR) for f in frames]
     for index, tile in enumerate(tiles):
-        label = "crash step" if index == len(tiles) - 1 else f"t-{len(tiles) - 1 - index}"
+        label = "impact" if index == len(tiles) - 1 else f"t-{len(tiles) - 1 - index}"
         cv2.putText(tile, label, (6, 18), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (255, 255, 255), 1, cv2.LINE_AA)
     strip = np.hstack(tiles)
     lines = [f"{collision['scenario']} {collision['collision_id']}: {collision['impact']['type'].replace('_', '-')}, striker {collision['impact']['striker']}",

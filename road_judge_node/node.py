@@ -13,13 +13,13 @@ from __future__ import annotations
 import time
 from collections import OrderedDict
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from sensor_msgs.msg import Image
 from std_msgs.msg import Float32
 
 from msgs_json import topics
-from road.ros_support import MessageGate, image_array, qos, stamp_key
+from road.ros_support import MessageGate, declare_seconds, image_array, qos, stamp_key
 from road_judge_node.backends import BackendError, RulesBackend, VitBackend, default_model_path
 
 FRAMES_KEPT = 16
@@ -50,9 +50,8 @@ class JudgeNode(Node):
         explain = self.declare_parameter("explain_with_rules", False, ParameterDescriptor(
             description="vit backend: also run the rules on the event's facts and attach their grade and cited "
                         "articles as the verdict's explanation (the ViT alone decides the ratio)", **read_only)).value
-        self.frame_wait_s = self.declare_parameter("frame_wait_s", 1.0, ParameterDescriptor(
-            description="how long a collision waits for its BEV frame before an error verdict [s]",
-            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=10.0, step=0.0)])).value
+        self.frame_wait_s = declare_seconds(
+            self, "frame_wait_s", 1.0, "how long a collision waits for its BEV frame before an error verdict", 10.0)
         self.explainer = None
         if backend == "vit":
             self.backend = VitBackend({s: model_paths[s] for s in scenarios}, device=device,

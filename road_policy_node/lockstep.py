@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import time
 
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
 from msgs_json import topics
-from road.ros_support import MessageGate
+from road.ros_support import MessageGate, declare_seconds
 
 
 class LockStepDriver(Node):
@@ -29,12 +29,10 @@ class LockStepDriver(Node):
         ).value
         self.first_episode = self.declare_parameter(
             "first_episode", 0, ParameterDescriptor(description="number of the first episode to request")).value
-        self.verdict_wait_s = self.declare_parameter(
-            "verdict_wait_s", 2.0, ParameterDescriptor(
-                description="after a crash, how long the next reset waits for the judge's verdict [s] (0: no wait; "
-                            "no wait either when no judge publishes verdicts); keep it above the judge's frame_wait_s "
-                            "(1 s) so its error verdicts still arrive",
-                floating_point_range=[FloatingPointRange(from_value=0.0, to_value=60.0, step=0.0)])).value
+        self.verdict_wait_s = declare_seconds(
+            self, "verdict_wait_s", 2.0, "after a crash, how long the next reset waits for the judge's verdict (0: no "
+            "wait; no wait either when no judge publishes verdicts); keep it above the judge's frame_wait_s (1 s) so "
+            "its error verdicts still arrive", 60.0)
         self.gate = MessageGate(self)
         self.action_pub = self.gate.publisher(topics.ACTION)
         self.gate.subscribe(topics.OBSERVATION, self.on_observation)

@@ -45,6 +45,18 @@ def test_unknown_node_parameter_is_an_error():
         GraphRunner(specs)
 
 
+def test_an_integer_for_a_duration_is_taken_and_wrong_parameter_types_are_named():
+    specs = parse_graph({"nodes": [{"kind": "driver", "parameters": {"verdict_wait_s": 1}}]})
+    with GraphRunner(specs) as runner:
+        assert runner.node("road_driver").verdict_wait_s == 1.0
+    specs = parse_graph({"nodes": [{"kind": "judge", "parameters": {"backend": 3}}]})
+    with pytest.raises(GraphError, match=r"road_judge \(judge\): parameter backend=3 has the wrong type, expected STRING"):
+        GraphRunner(specs)
+    specs = parse_graph({"nodes": [{"kind": "driver", "parameters": {"verdict_wait_s": "soon"}}]})
+    with pytest.raises(ValueError, match=r"verdict_wait_s='soon' is invalid: expected seconds in \[0, 60\]"):
+        GraphRunner(specs)
+
+
 def run_tool(*args, timeout=60):
     return subprocess.run(ROAD + list(args), capture_output=True, text=True, timeout=timeout, cwd=REPO)
 

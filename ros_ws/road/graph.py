@@ -17,6 +17,8 @@ executor (``--single-process``, the test mode). Ctrl-C or SIGTERM stops everythi
 
 from __future__ import annotations
 
+import re
+
 import importlib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -118,11 +120,21 @@ def apply_overrides(specs: list[NodeSpec], overrides) -> None:
 
 
 def create_node(spec: NodeSpec, context):
+    from rclpy.exceptions import InvalidParameterTypeException
     from rclpy.parameter import Parameter
 
-    overrides = [Parameter(key, value=value) for key, value in spec.parameters.items()]
     cls = node_class(spec.kind)
-    node = cls(spec.name, namespace=spec.namespace or None, context=context, parameter_overrides=overrides)
+    overrides = [Parameter(key, value=value) for key, value in spec.parameters.items()]
+    wrong_type = None
+    try:
+        node = cls(spec.name, namespace=spec.namespace or None, context=context, parameter_overrides=overrides)
+    except InvalidParameterTypeException as exc:
+        wrong_type = str(exc)
+    if wrong_type is not None:  # raised outside the except block: the half-built node is not kept alive by a traceback
+        found = re.search(r"parameter '([^']+)'.*expecting type '([^']+)'", wrong_type)
+        name, expected = found.groups() if found else ("?", "another type")
+        raise GraphError(f"node {spec.label} ({spec.kind}): parameter {name}={spec.parameters.get(name)!r} has the wrong "
+                         f"type, expected {expected.removeprefix('Type.')}")
     unknown = [key for key in spec.parameters if not node.has_parameter(key)]
     if unknown:
         declared = sorted(name for name in node._parameters if name != "use_sim_time")

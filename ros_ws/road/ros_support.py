@@ -95,3 +95,18 @@ def stamp_key(stamp) -> tuple:
     if isinstance(stamp, dict):
         return int(stamp["sec"]), int(stamp["nanosec"])
     return int(stamp.sec), int(stamp.nanosec)
+
+
+def declare_seconds(node, name: str, default: float, description: str, maximum: float) -> float:
+    """A read-only duration parameter in [0, maximum] seconds; an integer (a YAML ``5``) is taken as 5.0.
+
+    rclpy refuses an INTEGER for a DOUBLE parameter, so the parameter is declared with dynamic typing
+    and cast here; a value that is not a number or out of range is a ValueError naming the parameter.
+    """
+    from rcl_interfaces.msg import ParameterDescriptor
+
+    value = node.declare_parameter(name, float(default), ParameterDescriptor(
+        description=f"{description} [s, 0 to {maximum:g}]", read_only=True, dynamic_typing=True)).value
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= float(value) <= maximum:
+        raise ValueError(f"parameter {name}={value!r} is invalid: expected seconds in [0, {maximum:g}]")
+    return float(value)

@@ -2,15 +2,15 @@
 
 ``road dataset generate`` drives simulator sessions with scripted ego behaviours (the ego's start
 arm, turn or exit and the traffic density drawn per episode too, so every liability class occurs)
-and keeps, for each ego collision, the BEV frame of the crash step and one JSON record: the
-collision payload, the labeller's verdict (class, score, grade, cited standards and articles,
-facts), the episode seed and the behaviour.
+and keeps, for each ego collision, the BEV frame the collision names (drawn at the impact instant)
+and one JSON record: the collision payload, the labeller's verdict (class, score, grade, cited
+standards and articles, facts), the episode seed and the behaviour.
 
 Layout of a dataset directory::
 
     manifest.json      what made it: config, labeller name and version, counts, dataset hash
     episodes.jsonl     one line per simulated episode, in episode order; a collision's line holds its record
-    images/NNNNNNN.png the crash-step frame of episode NNNNNNN (rgb, image_size x image_size)
+    images/NNNNNNN.png the collision frame of episode NNNNNNN (rgb, image_size x image_size)
     class_counts.md    the class-count table (the paper's Table 4)
 
 Why it is resumable without loss or duplicates: episode k's plan and seeds are a pure function of

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from road_sim_node.frame_style import BEV_STYLE, LEGACY_BEV_STYLE
+from road_sim_node.frame_style import BEV_STYLE, recorded_style
 
 CLASSES = ("primary", "shared", "secondary")
 RATIO = {"primary": 1.0, "shared": 0.5, "secondary": 0.0}
@@ -57,7 +57,7 @@ def frame_mismatch(input_spec: dict, data_config: dict) -> str | None:
     for spec_key, data_key in (("frame_size", "image_size"), ("view_m", "view_m"), ("frame_history", "frame_history")):
         if input_spec[spec_key] != data_config[data_key]:
             return f"config.{data_key} is {data_config[data_key]!r} but the model's input spec says {spec_key}={input_spec[spec_key]!r}"
-    trained, found = input_spec.get("bev_style", LEGACY_BEV_STYLE), data_config.get("bev_style", LEGACY_BEV_STYLE)
+    trained, found = recorded_style(input_spec), recorded_style(data_config)
     if trained != found:
         recorded = "" if "bev_style" in data_config else " (not recorded: made before styles were)"
         return (f"config.bev_style: the frames are BEV style {found}{recorded} but the model was trained on style "
@@ -194,7 +194,7 @@ def read_checkpoint(path, device: str = "cpu") -> dict:
             raise ModelFileError(f"model file {path}: metadata field {key!r} is missing")
     if tuple(document["metadata"]["classes"]) != CLASSES:
         raise ModelFileError(f"model file {path}: classes {document['metadata']['classes']!r}, expected {CLASSES}")
-    trained_style = document["metadata"]["input"].get("bev_style", LEGACY_BEV_STYLE)
+    trained_style = recorded_style(document["metadata"]["input"])
     if trained_style != BEV_STYLE:
         raise ModelFileError(f"model file {path}: trained on BEV frames of style {trained_style}, but this simulator "
                              f"draws style {BEV_STYLE} (road_sim_node.frame_style); retrain it on a dataset "

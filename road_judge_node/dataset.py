@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from road import atomic
-from road_sim_node.frame_style import BEV_STYLE, LEGACY_BEV_STYLE
+from road_sim_node.frame_style import BEV_STYLE, recorded_style
 
 CLASSES = ("primary", "shared", "secondary")
 SPLITS = ("train", "val", "test")
@@ -427,8 +427,8 @@ def _check_resumable(manifest: dict, config: DatasetConfig, labeller, path: Path
     for item in fields(DatasetConfig):
         if item.name == "collisions":
             continue  # a resume may ask for more collisions than the killed run did
-        if item.name == "bev_style" and stored.get("bev_style", LEGACY_BEV_STYLE) != config.bev_style:
-            raise DatasetError(f"{path}: its frames are BEV style {stored.get('bev_style', LEGACY_BEV_STYLE)}, this "
+        if item.name == "bev_style" and recorded_style(stored) != config.bev_style:
+            raise DatasetError(f"{path}: its frames are BEV style {recorded_style(stored)}, this "
                                f"simulator draws style {config.bev_style}; generate into a new --out")
         if stored.get(item.name) != getattr(config, item.name):
             raise DatasetError(f"{path}: config.{item.name} is {stored.get(item.name)!r} but this run asks for "

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from road import atomic
-from road_judge_node.classifier import CLASSES, LiabilityClassifier, ModelFileError, frame_mismatch
+from road_judge_node.classifier import CLASSES, LiabilityClassifier, ModelFileError, fact_value, frame_mismatch
 from road_judge_node.dataset import DatasetError, command_line, dataset_hash, load_manifest, load_samples
 from road_judge_node.train import manifest_path_of, metrics_of
 
@@ -51,8 +51,6 @@ def predict_samples(classifier: LiabilityClassifier, samples: list[dict], batch:
 
 def fact_accuracy(classifier: LiabilityClassifier, samples: list[dict], facts: np.ndarray) -> dict:
     """Per fact head: how often the ViT's reading matches the fact the rules were given."""
-    from road_judge_node.classifier import fact_value
-
     out = {}
     for h, head in enumerate(classifier.metadata.get("fact_heads", [])):
         truth = [fact_value(s["verdict"].get("facts", {}), head["fact"]) for s in samples]

@@ -225,10 +225,11 @@ class Trainer:
         self.val_x = load_frames(self.val_samples, spec, self.progress)
         self.train_y, self.val_y = labels_of(self.train_samples), labels_of(self.val_samples)
         self.fact_heads = fact_heads_of(self.train_samples, self.config.fact_heads) if self.config.fact_weight > 0 else []
+        self.output_layout = {"fact_heads": self.fact_heads}
+        """What classifier.split_outputs needs to cut the network's outputs into liability and fact groups."""
         self.train_f = fact_targets(self.train_samples, self.fact_heads)
         self.val_f = fact_targets(self.val_samples, self.fact_heads)
-        self.model_spec = {**self.config.resolved_model(),
-                           "num_classes": sum(clf.output_widths({"fact_heads": self.fact_heads}))}
+        self.model_spec = {**self.config.resolved_model(), "num_classes": sum(clf.output_widths(self.output_layout))}
         self.quarter_turns = clf.trained_quarter_turns({"scenario": data_config["scenario"],
                                                         "train_config": {"rotate": self.config.rotate}})
 
@@ -360,7 +361,7 @@ class Trainer:
         train_x = torch.from_numpy(self.train_x)
         train_y = torch.from_numpy(self.train_y)
         train_f = torch.from_numpy(self.train_f)
-        fact_loss = FactLoss(self.fact_heads, config.fact_weight)
+        fact_loss = FactLoss(self.output_layout, config.fact_weight)
         best_state = None
         if best is not None and (self.run_dir / "best_state.pt").exists():
             best_state = torch.load(self.run_dir / "best_state.pt", map_location="cpu", weights_only=True)
@@ -377,7 +378,7 @@ class Trainer:
                 index = torch.from_numpy(order[begin:begin + config.batch_size])
                 batch, target = self._augment(train_x[index]).to(self.device), train_y[index].to(self.device)
                 outputs = model(batch)
-                logits = outputs[:, :len(CLASSES)]
+                logits = clf.split_outputs(outputs, self.output_layout, fact_heads=False)[0]
                 loss = criterion(logits, target) + fact_loss(outputs, train_f[index].to(self.device))
                 optimizer.zero_grad(set_to_none=True)
                 loss.backward()
@@ -451,12 +452,11 @@ class Trainer:
                 batch = torch.from_numpy(self.val_x[begin:begin + 256]).to(self.device)
                 target = torch.from_numpy(self.val_y[begin:begin + 256]).to(self.device)
                 outputs = model(batch)
-                logits = outputs[:, :len(CLASSES)]
+                groups = clf.split_outputs(outputs, self.output_layout)
+                logits = groups[0]
                 loss_sum += float(criterion(logits, target)) * len(batch)
                 predictions.append(logits.argmax(1).cpu().numpy())
-                fact_predictions.append(np.stack([group.argmax(1).cpu().numpy()
-                                                  for group in clf.split_outputs(outputs, {"fact_heads": self.fact_heads})[1:]],
-                                                 axis=1)
+                fact_predictions.append(np.stack([group.argmax(1).cpu().numpy() for group in groups[1:]], axis=1)
                                         if self.fact_heads else np.zeros((len(batch), 0), np.int64))
         facts = np.concatenate(fact_predictions)
         accuracy = {}
@@ -470,16 +470,16 @@ class Trainer:
 class FactLoss:
     """Weighted mean cross-entropy of the fact heads (targets -1 are ignored)."""
 
-    def __init__(self, heads: list[dict], weight: float):
-        self.heads, self.weight = heads, weight
+    def __init__(self, output_layout: dict, weight: float):
+        self.output_layout, self.weight = output_layout, weight
 
     def __call__(self, outputs, targets):
         import torch
 
-        if not self.heads or self.weight <= 0:
+        if not self.output_layout["fact_heads"] or self.weight <= 0:
             return outputs.new_zeros(())
         losses = [torch.nn.functional.cross_entropy(group, targets[:, h], ignore_index=-1)
-                  for h, group in enumerate(clf.split_outputs(outputs, {"fact_heads": self.heads})[1:])
+                  for h, group in enumerate(clf.split_outputs(outputs, self.output_layout)[1:])
                   if bool((targets[:, h] >= 0).any())]
         return self.weight * torch.stack(losses).mean() if losses else outputs.new_zeros(())
 

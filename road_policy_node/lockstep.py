@@ -111,7 +111,7 @@ class LockStepDriver(Node):
     def _next_episode(self) -> None:
         episode = self.episode_log[-1]
         label = f" ({self.current_label})" if self.current_label else ""
-        verdict = self.verdicts.pop(episode["collision_id"], None) if episode["collision_id"] else None
+        verdict = self.verdicts.get(episode["collision_id"]) if episode["collision_id"] else None
         episode["verdict"] = verdict
         judged = ""
         if verdict is not None:

@@ -16,8 +16,6 @@ import cv2
 import numpy as np
 from highway_env.road.lane import LineType
 
-from road_sim_node.frame_style import BEV_STYLE  # noqa: F401  (what this module draws; see frame_style)
-
 BACKGROUND = (46, 64, 46)
 ROAD = (96, 96, 96)
 MARKING = (235, 235, 235)

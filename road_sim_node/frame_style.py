@@ -11,3 +11,8 @@ collision step drawn at the impact instant (the states the rules judge)."""
 
 LEGACY_BEV_STYLE = 1
 """The style of datasets and models made before the style was recorded."""
+
+
+def recorded_style(record: dict) -> int:
+    """The style a dataset config or a model's input spec records (LEGACY_BEV_STYLE when it has none)."""
+    return record.get("bev_style", LEGACY_BEV_STYLE)

@@ -17,9 +17,8 @@ executor (``--single-process``, the test mode). Ctrl-C or SIGTERM stops everythi
 
 from __future__ import annotations
 
-import re
-
 import importlib
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 

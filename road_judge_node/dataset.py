@@ -49,6 +49,10 @@ DENSITIES = (0.6, 1.0, 1.5, 2.0)
 INTERSECTION_ARMS = ("south", "west", "north", "east")
 INTERSECTION_TURNS = ("left", "straight", "right")
 ROUNDABOUT_EXITS = ("east", "north", "west")
+INTERSECTION_LEAD_FRACTION = 0.3
+"""Default share of intersection episodes that start a slower leader ahead of the ego on its own lane, taking another
+turn (SimConfig.ego_lead): the source of same-arm conflicts inside the junction, which the rules
+share equally and stock traffic almost never produces (17 of 6000 collisions without it)."""
 MANIFEST = "manifest.json"
 EPISODES = "episodes.jsonl"
 IMAGES = "images"
@@ -94,6 +98,9 @@ class DatasetConfig:
     """Simulator core: stock | fast | auto (fast when road_sim_node.fast_core is installed)."""
     labeller: str = "kg"
     """kg: the KG rule-based assignment (issue 3), the only labeller."""
+    lead_fraction: float = 0.0
+    """Intersection: share of episodes with a slower leader ahead of the ego taking another turn
+    (``road dataset generate`` uses INTERSECTION_LEAD_FRACTION); datasets made before it have none."""
 
     def validate(self) -> None:
         from road_sim_node.session import SCENARIOS
@@ -105,6 +112,9 @@ class DatasetConfig:
             (self.core in ("stock", "fast", "auto"), "core", "stock, fast or auto"),
             (self.labeller == "kg", "labeller", "kg"),
             (self.bev_style == BEV_STYLE, "bev_style", f"{BEV_STYLE}, the style this simulator draws"),
+            (0.0 <= self.lead_fraction <= 1.0, "lead_fraction", "in [0, 1]"),
+            (self.lead_fraction == 0.0 or self.scenario == "intersection", "lead_fraction",
+             "0 outside the intersection (only the intersection has leaders)"),
         ]
         for ok, name, expected in checks:
             if not ok:
@@ -133,6 +143,7 @@ class EpisodePlan:
     ego_origin: str = "south"
     ego_turn: str = "random"
     ego_exit: str = "north"
+    ego_lead: bool = False
 
 
 def split_of(episode_seed: int) -> str:
@@ -159,6 +170,8 @@ def plan_episode(config: DatasetConfig, episode: int) -> EpisodePlan:
     extra = {}
     if config.scenario == "intersection":
         extra = {"ego_origin": str(rng.choice(INTERSECTION_ARMS)), "ego_turn": str(rng.choice(INTERSECTION_TURNS))}
+        if config.lead_fraction > 0:  # drawn last: a dataset without leaders keeps its earlier plans
+            extra["ego_lead"] = bool(rng.uniform() < config.lead_fraction)
     else:
         extra = {"ego_exit": str(rng.choice(ROUNDABOUT_EXITS))}
     return EpisodePlan(episode, seed, split_of(seed), behaviour, driver_seed, density, **extra)
@@ -233,12 +246,12 @@ class EpisodeRunner:
     def _session(self, plan: EpisodePlan):
         from road_sim_node.session import SimConfig, SimSession
 
-        key = (plan.ego_origin, plan.ego_turn, plan.ego_exit, plan.density)
+        key = (plan.ego_origin, plan.ego_turn, plan.ego_exit, plan.density, plan.ego_lead)
         if key not in self.sessions:
             cfg = self.config
             self.sessions[key] = SimSession(SimConfig(
                 scenario=cfg.scenario, seed=cfg.seed, ego_origin=plan.ego_origin, ego_turn=plan.ego_turn,
-                ego_exit=plan.ego_exit, density=plan.density, image_size=cfg.image_size, view_m=cfg.view_m,
+                ego_exit=plan.ego_exit, ego_lead=plan.ego_lead, density=plan.density, image_size=cfg.image_size, view_m=cfg.view_m,
                 frame_history=cfg.frame_history, core=self.core, run_id=f"{cfg.scenario}-{cfg.seed}"))
         return self.sessions[key]
 
@@ -430,8 +443,9 @@ def _check_resumable(manifest: dict, config: DatasetConfig, labeller, path: Path
         if item.name == "bev_style" and recorded_style(stored) != config.bev_style:
             raise DatasetError(f"{path}: its frames are BEV style {recorded_style(stored)}, this "
                                f"simulator draws style {config.bev_style}; generate into a new --out")
-        if stored.get(item.name) != getattr(config, item.name):
-            raise DatasetError(f"{path}: config.{item.name} is {stored.get(item.name)!r} but this run asks for "
+        recorded = stored.get(item.name, 0.0 if item.name == "lead_fraction" else None)
+        if recorded != getattr(config, item.name):
+            raise DatasetError(f"{path}: config.{item.name} is {recorded!r} but this run asks for "
                                f"{getattr(config, item.name)!r}; use another --out or the same options")
     if stored.get("resolved_core") not in (None, config.resolved_core()):
         raise DatasetError(f"{path}: made with core {stored['resolved_core']!r}, now {config.resolved_core()!r}")
@@ -597,7 +611,7 @@ def relabel(directory: Path, labeller_name: str = "kg", labeller=None, progress:
 def cmd_generate(args) -> int:
     config = DatasetConfig(scenario=args.scenario, seed=args.seed, collisions=args.collisions,
                            image_size=args.image_size, view_m=args.view_m, frame_history=args.frame_history,
-                           core=args.core, labeller=args.labeller)
+                           core=args.core, labeller=args.labeller, lead_fraction=_lead_fraction(args))
     try:
         manifest = generate(config, Path(args.out), workers=args.workers, progress=not args.quiet)
     except (DatasetError, ValueError) as exc:
@@ -608,6 +622,12 @@ def cmd_generate(args) -> int:
           f"(labeller {manifest['labeller']['name']} {manifest['labeller']['version']}, "
           f"dataset hash {manifest['dataset_hash'][:16]})")
     return 0
+
+
+def _lead_fraction(args) -> float:
+    if args.lead_fraction is not None:
+        return args.lead_fraction
+    return INTERSECTION_LEAD_FRACTION if args.scenario == "intersection" else 0.0
 
 
 def cmd_relabel(args) -> int:
@@ -656,6 +676,11 @@ def register(subparsers) -> None:
     gen.add_argument("--frame-history", type=int, default=3, help="policy steps of motion trails (default 3)")
     gen.add_argument("--core", choices=["auto", "stock", "fast"], default="auto", help="simulation core (default auto)")
     gen.add_argument("--labeller", choices=["kg"], default="kg", help="kg: the KG rules (the default and only one)")
+    gen.add_argument("--lead-fraction", type=float, default=None,
+                     help=f"intersection: share of episodes starting a slower leader ahead of the ego that takes "
+                          f"another turn, the source of equally shared same-arm conflicts (default "
+                          f"{INTERSECTION_LEAD_FRACTION} at the intersection, 0 elsewhere; 0 reproduces datasets made "
+                          f"before leaders)")
     gen.add_argument("--quiet", action="store_true", help="no progress bar")
     gen.set_defaults(func=cmd_generate)
     rel = verbs.add_parser("relabel", help="re-label a dataset's collisions from their stored payloads")

@@ -25,6 +25,11 @@ from road_sim_node.impact import FrameObserver
 
 TRACK_FRAMES = 45
 """Frames of per-vehicle history kept for trails and collision tracks (3 s at 15 Hz)."""
+LEAD_INTO_TURN_M = (4.0, 7.0)
+"""Intersection ``ego_lead``: how far the leader starts along its right turn [m]; with the speed
+below, an ego arriving at the limit meets it side-on, rear-on or not at all in comparable shares."""
+LEAD_SPEED_MPS = (0.5, 1.0)
+"""Intersection ``ego_lead``: the leader's start and target speed [m/s] (the ego starts at 10 m/s)."""
 
 
 class ObservedRoad(Road):
@@ -94,6 +99,7 @@ class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
                 "other_vehicles_type": utils.get_class_path(IntersectionTraffic),
                 "ego_origin": "south",  # arm the ego starts on: south | west | north | east
                 "ego_turn": "random",  # left | straight | right | random
+                "ego_lead": False,  # a slow right-turner from the ego's arm inside the junction ahead of it
                 "offroad_terminal": True,
             }
         )
@@ -101,9 +107,39 @@ class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
 
     def _make_vehicles(self, n_vehicles: int = 10) -> None:
         super()._make_vehicles(n_vehicles)
-        self._place_ego(self.config["ego_origin"], self.config["ego_turn"])
+        turn = self._place_ego(self.config["ego_origin"], self.config["ego_turn"])
+        if self.config["ego_lead"]:
+            self._place_lead(self.config["ego_origin"], turn)
 
-    def _place_ego(self, origin: str, turn: str) -> None:
+    def _place_lead(self, origin: str, ego_turn: str) -> None:
+        """Put a crawling right-turner just inside the junction ahead of an ego going straight or left.
+
+        Why: in stock traffic two moving vehicles from the same arm almost never meet inside the
+        junction, so the conflicts the rules share equally (both moving, their paths parting, no
+        rule deciding) are too rare to learn (17 in 6000 collisions). A right-turner swings out of
+        the ego's path sharply enough for such a side-on impact; met earlier it is an ordinary
+        rear-end, met later the ego passes, so the other cases stay in the mix. An ego turning
+        right shares the leader's path: it gets no leader.
+        """
+        if ego_turn == "right":
+            return
+        ego = self.controlled_vehicles[0]
+        destination = geometry.intersection_destination_node(origin, "right")
+        arm = geometry.INTERSECTION_ARMS.index(origin)
+        # Already on its turn and crawling (e.g. just moving off after giving way): the ego,
+        # arriving at the speed limit, meets it while it turns.
+        turn_lane = (f"ir{arm}", f"il{destination[1:]}", 0)
+        lead = utils.class_from_path(self.config["other_vehicles_type"]).make_on_lane(
+            self.road, turn_lane, longitudinal=float(self.np_random.uniform(*LEAD_INTO_TURN_M)),
+            speed=float(self.np_random.uniform(*LEAD_SPEED_MPS)))
+        lead.plan_route_to(destination)
+        lead.randomize_behavior()
+        # Room around the leader, as highway-env clears it around the ego.
+        self.road.vehicles = [v for v in self.road.vehicles
+                              if v is ego or np.linalg.norm(v.position - lead.position) >= 12]
+        self.road.vehicles.append(lead)
+
+    def _place_ego(self, origin: str, turn: str) -> str:
         """Move the ego highway-env put on the south arm to ``origin`` and route it for ``turn``."""
         if origin not in geometry.INTERSECTION_ARMS:
             raise ValueError(f"ego_origin must be one of {geometry.INTERSECTION_ARMS}, got {origin!r}")
@@ -127,6 +163,7 @@ class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
                 if v is ego or np.linalg.norm(v.position - ego.position) >= 20
             ]
         ego.plan_route_to(geometry.intersection_destination_node(origin, turn))
+        return turn
 
 
 class RoadRoundaboutEnv(ObservedEnvMixin, RoundaboutEnv):

@@ -39,6 +39,9 @@ class SimConfig:
     """Intersection: arm the ego starts on (south | west | north | east)."""
     ego_turn: str = "random"
     """Intersection: left | straight | right | random (drawn per episode)."""
+    ego_lead: bool = False
+    """Intersection: start a crawling right-turner from the ego's arm inside the junction ahead of it
+    (only when the ego goes straight or left): same-arm conflicts the rules share equally."""
     ego_exit: str = "north"
     """Roundabout: exit the ego is routed to (east | north | west)."""
     density: float = 1.0
@@ -60,6 +63,8 @@ class SimConfig:
             (self.ego_origin in geometry.INTERSECTION_ARMS, "ego_origin", f"one of {geometry.INTERSECTION_ARMS}"),
             (self.ego_turn in ("left", "straight", "right", "random"), "ego_turn", "left, straight, right or random"),
             (self.ego_exit in ("east", "north", "west"), "ego_exit", "east, north or west"),
+            (isinstance(self.ego_lead, bool), "ego_lead", "true or false"),
+            (not self.ego_lead or self.scenario == "intersection", "ego_lead", "false outside the intersection"),
             (0.0 < self.density <= 3.0, "density", "in (0, 3]"),
             (32 <= self.image_size <= 400, "image_size", "in [32, 400] (rgb8 frames stay under 0.5 MB)"),
             (8.0 <= self.view_m <= 200.0, "view_m", "in [8, 200]"),
@@ -78,6 +83,7 @@ def env_config(config: SimConfig) -> dict:
         return {
             "ego_origin": config.ego_origin,
             "ego_turn": config.ego_turn,
+            "ego_lead": bool(config.ego_lead),
             "initial_vehicle_count": max(2, round(10 * config.density)),
             "spawn_probability": min(1.0, 0.6 * config.density),
         }

@@ -194,6 +194,15 @@ def ego_right_turn_vs_opposite_left_turner(seed: int = 7) -> dict:
                  seed=seed, prepare=_no_regulation)
 
 
+def ego_straight_vs_same_arm_right_turner(seed: int = 7) -> dict:
+    """Ego from the south goes straight into a vehicle from its own arm crawling through its right
+    turn (the dataset's ``ego_lead`` case): both moving, side-on, no specific rule decides."""
+    return stage(_intersection("straight"), _ego_on_south_approach(65.0, 9.0),
+                 Partner(("ir0", "il3", 0), "o3", 0.7, _offsets(5.0, 6.0, 0.25)),
+                 lambda p: p["other"]["origin"] == "south" and p["impact"]["relative_heading_deg"] > 38,
+                 actions=lambda step: "FASTER", seed=seed)
+
+
 def rear_end_into_stopped_vehicle(seed: int = 7) -> dict:
     """Ego runs into a vehicle standing on its approach lane (e.g. waiting to give way)."""
     return stage(_intersection("straight"), _ego_on_south_approach(50.0, 9.0),

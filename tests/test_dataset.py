@@ -71,6 +71,29 @@ def test_episode_plans_vary_and_are_deterministic():
     assert not {p.seed for p in plans} & set(other_seed)
 
 
+def test_leaders_are_drawn_last_so_a_dataset_without_them_keeps_its_plans():
+    with_leads = [dataset.plan_episode(small_config(scenario="intersection", lead_fraction=0.3), k) for k in range(200)]
+    without = [dataset.plan_episode(small_config(scenario="intersection"), k) for k in range(200)]
+    assert not any(p.ego_lead for p in without)
+    assert 0.2 < sum(p.ego_lead for p in with_leads) / 200 < 0.4
+    strip = lambda plan: {**plan.__dict__, "ego_lead": False}  # noqa: E731
+    assert [strip(p) for p in with_leads] == [strip(p) for p in without]
+
+
+def test_leaders_only_at_the_intersection_and_legacy_datasets_have_none(tmp_path):
+    with pytest.raises(ValueError, match="lead_fraction=0.3 is invalid: expected 0 outside the intersection"):
+        small_config(lead_fraction=0.3).validate()
+    with pytest.raises(ValueError, match="lead_fraction=1.5"):
+        small_config(scenario="intersection", lead_fraction=1.5).validate()
+    manifest = {"config": {k: v for k, v in small_config(scenario="intersection").__dict__.items()
+                           if k != "lead_fraction"}}
+    labeller = dataset.load_labeller("kg")
+    manifest["labeller"] = {"name": labeller.name, "version": labeller.version}
+    dataset._check_resumable(manifest, small_config(scenario="intersection"), labeller, tmp_path)
+    with pytest.raises(DatasetError, match="config.lead_fraction is 0.0 but this run asks for 0.3"):
+        dataset._check_resumable(manifest, small_config(scenario="intersection", lead_fraction=0.3), labeller, tmp_path)
+
+
 def test_splits_follow_the_episode_seed_without_leakage():
     seeds = range(20000)
     splits = {seed: dataset.split_of(seed) for seed in seeds}

@@ -24,6 +24,9 @@ CASES = {
         {"RTSL-IR Art. 52 item 4", "RTSL-IR Art. 46 item 2"}),
     "ego_right_turn_vs_opposite_left_turner": (
         "SC-X-RIGHT-VS-OPPOSITE-LEFT", "full", {"R52.i4"}, {"RTSL-IR Art. 52 item 4"}),
+    # Same arm, paths parting inside the junction, both moving: the general duty, equal shares.
+    "ego_straight_vs_same_arm_right_turner": (
+        "SC-X-OTHER-CONFLICT", "equal", {"L22.p1", "G.both-at-fault-equal"}, {"RTSL Art. 22 para. 1"}),
     "rear_end_into_stopped_vehicle": (
         "SC-X-REAR-END-APPROACH", "full", {"L43.p1"}, {"RTSL Art. 43 sentence 1"}),
     "rear_ended_while_stopped": (

@@ -125,6 +125,32 @@ def test_config_errors_name_the_parameter():
         SimSession(SimConfig(image_size=1024))
 
 
+@pytest.mark.parametrize("origin", ["south", "east"])
+def test_a_lead_is_a_crawling_right_turner_from_the_egos_arm_inside_the_junction(origin):
+    from road_sim_node import geometry
+
+    arm = geometry.INTERSECTION_ARMS.index(origin)
+    right_exit = geometry.intersection_destination_node(origin, "right")
+    for turn in ("straight", "left"):
+        session = SimSession(SimConfig(scenario="intersection", seed=5, ego_origin=origin, ego_turn=turn, ego_lead=True))
+        session.reset(0)
+        ego = session.env.vehicle
+        leads = [v for v in session.env.road.vehicles if v.lane_index == (f"ir{arm}", f"il{right_exit[1:]}", 0)]
+        assert len(leads) == 1, [v.lane_index for v in session.env.road.vehicles]
+        lead = leads[0]
+        assert lead.route[-1][1] == right_exit and 0.5 <= lead.speed <= 1.0
+        assert all(v is lead or v is ego or np.linalg.norm(v.position - lead.position) >= 12
+                   for v in session.env.road.vehicles)
+    session = SimSession(SimConfig(scenario="intersection", seed=5, ego_origin=origin, ego_turn="right", ego_lead=True))
+    session.reset(0)
+    assert not any(v.lane_index[0] == f"ir{arm}" for v in session.env.road.vehicles)  # shares the path: no lead
+
+
+def test_a_lead_is_refused_outside_the_intersection():
+    with pytest.raises(ValueError, match="ego_lead=True is invalid: expected false outside the intersection"):
+        SimSession(SimConfig(scenario="roundabout", ego_lead=True))
+
+
 def test_same_seed_same_episode():
     def run():
         session = SimSession(SimConfig(scenario="intersection", seed=9))

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-RATIO = {"primary": 1.0, "shared": 0.5, "secondary": 0.0}
+from road_judge_node.classifier import RATIO
 DEFAULT_MODEL_DIR = Path(__file__).resolve().parents[1] / "ros_ws" / "models"
 
 

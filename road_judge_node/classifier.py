@@ -30,6 +30,8 @@ from road_sim_node.frame_style import BEV_STYLE, recorded_style
 
 CLASSES = ("primary", "shared", "secondary")
 RATIO = {"primary": 1.0, "shared": 0.5, "secondary": 0.0}
+"""The paper's liability ratio per class (the KG's own mapping, kg.inference.RATIO_BY_CLASS, is
+checked equal by a test)."""
 CHECKPOINT_FORMAT = "road-judge-vit/1"
 TIMM_NAME = "vit_tiny_patch16_224"
 

@@ -269,3 +269,9 @@ def test_fact_heads_are_trained_stored_and_read(tmp_path):
     assert set(report["fact_accuracy"]) == {"ego.region"}
     assert sum(e["samples"] for e in report["errors_by_standard"]) == report["metrics"]["samples"]
     assert "Fact heads" in (tmp_path / "report.md").read_text()
+
+
+def test_the_models_classes_and_ratios_are_the_rules_ones():
+    from kg.inference import RATIO_BY_CLASS
+
+    assert clf.RATIO == RATIO_BY_CLASS and tuple(clf.RATIO) == CLASSES == dataset.CLASSES

@@ -7,7 +7,6 @@ has built them, so scenario construction, random draws and episode logic stay hi
 
 from __future__ import annotations
 
-from highway_env import utils
 from highway_env.envs.common.action import DiscreteMetaAction
 from highway_env.envs.common.observation import KinematicObservation
 

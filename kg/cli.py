@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import functools
 import json
 import sys
 from pathlib import Path
@@ -65,6 +66,25 @@ def _data_dir_arg(parser: argparse.ArgumentParser) -> None:
 
 
 # --- commands -------------------------------------------------------------------------------
+def reports_graph_errors(command):
+    """A graph server that cannot be reached or started is one line on stderr and exit status 1,
+    not a traceback (the message names the URI or the FalkorDB log)."""
+
+    @functools.wraps(command)
+    def run(args) -> int:
+        from kg.server import ServerError
+        from kg.store import StoreError
+
+        try:
+            return command(args)
+        except (StoreError, ServerError) as exc:
+            verb = getattr(args, "kg_verb", None) or getattr(args, "verb", None)
+            print(f"road {args.command}{' ' + verb if verb else ''}: {exc}", file=sys.stderr)
+            return 1
+
+    return run
+
+
 def cmd_validate(args) -> int:
     from kg.validate import coverage, validate_dir
 
@@ -108,6 +128,7 @@ def cmd_coverage(args) -> int:
     return 0
 
 
+@reports_graph_errors
 def cmd_load(args) -> int:
     from kg.validate import load_data
 
@@ -129,6 +150,7 @@ def _print_stats(stats: dict) -> None:
         print(f"  {edge:14} {count}")
 
 
+@reports_graph_errors
 def cmd_stats(args) -> int:
     from kg.validate import load_data
 
@@ -160,6 +182,7 @@ def _print_scene(store, scene: dict) -> None:
         print(f"     needs: {facts}")
 
 
+@reports_graph_errors
 def cmd_query(args) -> int:
     from kg import conditions
 
@@ -207,6 +230,7 @@ def cmd_query(args) -> int:
     return 0
 
 
+@reports_graph_errors
 def cmd_export(args) -> int:
     from kg.export import export_png
 
@@ -221,6 +245,7 @@ def cmd_export(args) -> int:
     return 0
 
 
+@reports_graph_errors
 def cmd_judge_rules(args) -> int:
     from kg.judge import RuleJudge, VerdictUndetermined
     from msgs_json.codec import MessageError, decode

@@ -145,6 +145,18 @@ def test_cli_judge_rules_rejects_a_malformed_payload_naming_the_field(capsys, tm
     assert "$.ego.speed_mps" in capsys.readouterr().err
 
 
+def test_cli_names_an_unreachable_server_in_one_line(capsys):
+    import socket
+
+    with socket.socket() as probe:  # a port nothing listens on
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    assert cli.main(["kg", "stats", "--kg-uri", f"bolt://127.0.0.1:{port}"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith(f"road kg stats: cannot reach the TRKG server at bolt://127.0.0.1:{port}")
+    assert "Traceback" not in err
+
+
 def test_cli_export_png(store, capsys, tmp_path):
     out_file = tmp_path / "scene.png"
     code, out = _cli(capsys, "kg", "export", "--png", str(out_file), "--scene", "SC-O-ENTER-VS-CIRCULATING",

@@ -1,7 +1,8 @@
 """Collision dataset: bird's-eye frames of ego crashes, labelled by the rule-based assignment.
 
 ``road dataset generate`` drives simulator sessions with scripted ego behaviours (the ego's start
-arm, turn or exit and the traffic density drawn per episode too, so every liability class occurs)
+arm, turn or exit and the traffic density drawn per episode too, and at the intersection a share of
+episodes with a slow right-turner from the ego's arm ahead of it, so every liability class occurs)
 and keeps, for each ego collision, the BEV frame the collision names (drawn at the impact instant)
 and one JSON record: the collision payload, the labeller's verdict (class, score, grade, cited
 standards and articles, facts), the episode seed and the behaviour.

@@ -67,8 +67,8 @@ def _data_dir_arg(parser: argparse.ArgumentParser) -> None:
 
 # --- commands -------------------------------------------------------------------------------
 def reports_graph_errors(command):
-    """A graph server that cannot be reached or started is one line on stderr and exit status 1,
-    not a traceback (the message names the URI or the FalkorDB log)."""
+    """A graph server that cannot be reached or started is a short message on stderr (naming the URI,
+    or with the tail of the FalkorDB log) and exit status 1, not a traceback."""
 
     @functools.wraps(command)
     def run(args) -> int:

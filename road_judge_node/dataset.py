@@ -31,7 +31,7 @@ import hashlib
 import json
 import os
 import sys
-from dataclasses import asdict, dataclass, fields
+from dataclasses import MISSING, asdict, dataclass, fields
 from pathlib import Path
 
 import numpy as np
@@ -444,6 +444,9 @@ def _check_resumable(manifest: dict, config: DatasetConfig, labeller, path: Path
         if item.name == "bev_style" and recorded_style(stored) != config.bev_style:
             raise DatasetError(f"{path}: its frames are BEV style {recorded_style(stored)}, this "
                                f"simulator draws style {config.bev_style}; generate into a new --out")
+        if item.name == "lead_fraction" and item.name not in stored and config.lead_fraction != 0.0:
+            raise DatasetError(f"{path}: made before leaders existed (no config.lead_fraction); pass "
+                               f"--lead-fraction 0 to resume or grow it, or use another --out")
         recorded = stored.get(item.name, 0.0 if item.name == "lead_fraction" else None)
         if recorded != getattr(config, item.name):
             raise DatasetError(f"{path}: config.{item.name} is {recorded!r} but this run asks for "
@@ -461,7 +464,12 @@ REPLAY_EPISODES = 12
 
 
 def _strip_stamp(line: dict) -> dict:
+    """A line as a replay must reproduce it: no wall-clock stamp, and the plan with every field
+    (lines written before a plan field existed lack it; its default is what they ran)."""
     line = json.loads(json.dumps(line))
+    if isinstance(line.get("plan"), dict):
+        defaults = {item.name: item.default for item in fields(EpisodePlan) if item.default is not MISSING}
+        line["plan"] = {**defaults, **line["plan"]}
     if line.get("sample") is not None:
         line["sample"]["collision"].pop("bev_stamp", None)
     return line

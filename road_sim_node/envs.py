@@ -119,7 +119,8 @@ class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
         rule deciding) are too rare to learn (17 in 6000 collisions). A right-turner swings out of
         the ego's path sharply enough for such a side-on impact; met earlier it is an ordinary
         rear-end, met later the ego passes, so the other cases stay in the mix. An ego turning
-        right shares the leader's path: it gets no leader.
+        right shares the leader's path: it gets no leader. Like any vehicle there, the leader may
+        stop to give way and then drive off at the lane's speed; the rules read its state as it is.
         """
         if ego_turn == "right":
             return

@@ -90,6 +90,9 @@ def test_leaders_only_at_the_intersection_and_legacy_datasets_have_none(tmp_path
     labeller = dataset.load_labeller("kg")
     manifest["labeller"] = {"name": labeller.name, "version": labeller.version}
     dataset._check_resumable(manifest, small_config(scenario="intersection"), labeller, tmp_path)
+    with pytest.raises(DatasetError, match="made before leaders existed .*pass --lead-fraction 0 to resume"):
+        dataset._check_resumable(manifest, small_config(scenario="intersection", lead_fraction=0.3), labeller, tmp_path)
+    manifest["config"]["lead_fraction"] = 0.0
     with pytest.raises(DatasetError, match="config.lead_fraction is 0.0 but this run asks for 0.3"):
         dataset._check_resumable(manifest, small_config(scenario="intersection", lead_fraction=0.3), labeller, tmp_path)
 
@@ -180,6 +183,22 @@ def test_resume_after_an_equivalent_simulator_change_is_verified_by_replay(refer
     dataset.generate(small_config(collisions=2), out, progress=False)  # same code: replays identically
     manifest = dataset.load_manifest(out)
     assert manifest["sim_version"]["sources_sha256"] == "0000" and len(manifest["sim_version_history"]) == 1
+
+
+def test_lines_written_before_a_plan_field_existed_still_replay(reference, tmp_path, monkeypatch):
+    import json
+    import shutil
+
+    out = tmp_path / "before-leaders"
+    shutil.copytree(reference, out)
+    episodes = out / dataset.EPISODES
+    lines = [json.loads(text) for text in episodes.read_text().splitlines()]
+    for line in lines:
+        del line["plan"]["ego_lead"]  # as written before leaders existed
+    episodes.write_text("".join(json.dumps(line, sort_keys=True, separators=(",", ":")) + "\n" for line in lines))
+    monkeypatch.setattr(dataset, "sim_version", lambda: {"sources_sha256": "0000", "git": None})
+    dataset.generate(small_config(collisions=COLLISIONS + 1), out, progress=False)
+    assert dataset.load_manifest(out)["samples"] == COLLISIONS + 1
 
 
 def test_resume_after_a_real_simulator_change_is_refused(reference, tmp_path, monkeypatch):

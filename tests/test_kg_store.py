@@ -145,7 +145,7 @@ def test_cli_judge_rules_rejects_a_malformed_payload_naming_the_field(capsys, tm
     assert "$.ego.speed_mps" in capsys.readouterr().err
 
 
-def test_cli_names_an_unreachable_server_in_one_line(capsys):
+def test_cli_names_an_unreachable_server_without_a_traceback(capsys):
     import socket
 
     with socket.socket() as probe:  # a port nothing listens on
@@ -154,7 +154,7 @@ def test_cli_names_an_unreachable_server_in_one_line(capsys):
     assert cli.main(["kg", "stats", "--kg-uri", f"bolt://127.0.0.1:{port}"]) == 1
     err = capsys.readouterr().err
     assert err.startswith(f"road kg stats: cannot reach the TRKG server at bolt://127.0.0.1:{port}")
-    assert "Traceback" not in err
+    assert "Traceback" not in err and err.count("\n") <= 2  # the driver's reason may wrap once
 
 
 def test_cli_export_png(store, capsys, tmp_path):

@@ -125,25 +125,32 @@ def test_config_errors_name_the_parameter():
         SimSession(SimConfig(image_size=1024))
 
 
+@pytest.mark.parametrize("core", ["stock", "fast"])
 @pytest.mark.parametrize("origin", ["south", "east"])
-def test_a_lead_is_a_crawling_right_turner_from_the_egos_arm_inside_the_junction(origin):
+def test_a_lead_is_a_crawling_right_turner_from_the_egos_arm_inside_the_junction(origin, core):
     from road_sim_node import geometry
 
     arm = geometry.INTERSECTION_ARMS.index(origin)
     right_exit = geometry.intersection_destination_node(origin, "right")
-    for turn in ("straight", "left"):
-        session = SimSession(SimConfig(scenario="intersection", seed=5, ego_origin=origin, ego_turn=turn, ego_lead=True))
+
+    def start(turn, lead):
+        session = SimSession(SimConfig(scenario="intersection", seed=5, ego_origin=origin, ego_turn=turn,
+                                       ego_lead=lead, core=core))
         session.reset(0)
-        ego = session.env.vehicle
-        leads = [v for v in session.env.road.vehicles if v.lane_index == (f"ir{arm}", f"il{right_exit[1:]}", 0)]
-        assert len(leads) == 1, [v.lane_index for v in session.env.road.vehicles]
+        return session
+
+    for turn in ("straight", "left"):
+        session = start(turn, True)
+        ego, vehicles = session.env.vehicle, session.env.road.vehicles
+        assert ego in vehicles
+        leads = [v for v in vehicles if v.lane_index == (f"ir{arm}", f"il{right_exit[1:]}", 0)]
+        assert len(leads) == 1, [v.lane_index for v in vehicles]
         lead = leads[0]
         assert lead.route[-1][1] == right_exit and 0.5 <= lead.speed <= 1.0
-        assert all(v is lead or v is ego or np.linalg.norm(v.position - lead.position) >= 12
-                   for v in session.env.road.vehicles)
-    session = SimSession(SimConfig(scenario="intersection", seed=5, ego_origin=origin, ego_turn="right", ego_lead=True))
-    session.reset(0)
-    assert not any(v.lane_index[0] == f"ir{arm}" for v in session.env.road.vehicles)  # shares the path: no lead
+        assert all(v is lead or v is ego or np.linalg.norm(v.position - lead.position) >= 12 for v in vehicles)
+    # An ego turning right would share the leader's path: it gets none, the episode is as without.
+    with_lead, without = start("right", True).env.road.vehicles, start("right", False).env.road.vehicles
+    assert [tuple(v.position) for v in with_lead] == [tuple(v.position) for v in without]
 
 
 def test_a_lead_is_refused_outside_the_intersection():

@@ -29,6 +29,17 @@ USER_ENV, PASSWORD_ENV, DATABASE_ENV = "ROAD_KG_USER", "ROAD_KG_PASSWORD", "ROAD
 EDITABLE_STANDARD_FIELDS = ("condition", "role", "name")
 
 
+FALKORDB_COMPONENTS_ERROR = "Neo.DatabaseError.General.UnknownError"
+"""What FalkorDB 4.16 answers over Bolt to ``CALL dbms.components()`` (measured)."""
+
+
+def flavour_from_components_error(code: str | None) -> str:
+    """The server behind a failed ``CALL dbms.components()``: FalkorDB answers with its generic
+    error; a Neo4j that refuses it (e.g. a user without the right, code Neo.ClientError.Security.*)
+    is still Neo4j, and taking it for FalkorDB would escape quotes into every stored string."""
+    return "falkordb" if code == FALKORDB_COMPONENTS_ERROR else "neo4j"
+
+
 class StoreError(RuntimeError):
     pass
 
@@ -295,8 +306,8 @@ class BoltStore:
             with self.driver.session() as session:
                 list(session.run("CALL dbms.components() YIELD name RETURN name"))
             return "neo4j"
-        except neo4j.exceptions.Neo4jError:
-            return "falkordb"
+        except neo4j.exceptions.Neo4jError as exc:
+            return flavour_from_components_error(exc.code)
 
     # --- schema -----------------------------------------------------------------------------------
     def ensure_id_indexes(self) -> None:

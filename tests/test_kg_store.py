@@ -145,6 +145,17 @@ def test_cli_judge_rules_rejects_a_malformed_payload_naming_the_field(capsys, tm
     assert "$.ego.speed_mps" in capsys.readouterr().err
 
 
+def test_the_server_flavour_is_told_by_the_components_error(store):
+    from kg.store import BoltStore, flavour_from_components_error
+
+    detected = BoltStore(store.uri)  # no flavour given: asks the server
+    try:
+        assert detected.flavour == "falkordb"
+    finally:
+        detected.close()
+    assert flavour_from_components_error("Neo.ClientError.Security.Forbidden") == "neo4j"
+
+
 def test_cli_names_an_unreachable_server_without_a_traceback(capsys):
     import socket
 

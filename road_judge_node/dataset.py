@@ -51,9 +51,10 @@ INTERSECTION_ARMS = ("south", "west", "north", "east")
 INTERSECTION_TURNS = ("left", "straight", "right")
 ROUNDABOUT_EXITS = ("east", "north", "west")
 INTERSECTION_LEAD_FRACTION = 0.3
-"""Default share of intersection episodes that start a slower leader ahead of the ego on its own lane, taking another
-turn (SimConfig.ego_lead): the source of same-arm conflicts inside the junction, which the rules
-share equally and stock traffic almost never produces (17 of 6000 collisions without it)."""
+"""Default share of intersection episodes drawn with a leader (SimConfig.ego_lead: a crawling
+right-turner from the ego's arm inside the junction ahead of it; egos turning right get none): the
+source of same-arm conflicts inside the junction, which the rules share equally and stock traffic
+almost never produces (17 of 6000 collisions without it)."""
 MANIFEST = "manifest.json"
 EPISODES = "episodes.jsonl"
 IMAGES = "images"
@@ -100,8 +101,8 @@ class DatasetConfig:
     labeller: str = "kg"
     """kg: the KG rule-based assignment (issue 3), the only labeller."""
     lead_fraction: float = 0.0
-    """Intersection: share of episodes with a slower leader ahead of the ego taking another turn
-    (``road dataset generate`` uses INTERSECTION_LEAD_FRACTION); datasets made before it have none."""
+    """Intersection: share of episodes drawn with a leader (SimConfig.ego_lead; ``road dataset
+    generate`` uses INTERSECTION_LEAD_FRACTION); datasets made before leaders have none."""
 
     def validate(self) -> None:
         from road_sim_node.session import SCENARIOS
@@ -252,8 +253,8 @@ class EpisodeRunner:
             cfg = self.config
             self.sessions[key] = SimSession(SimConfig(
                 scenario=cfg.scenario, seed=cfg.seed, ego_origin=plan.ego_origin, ego_turn=plan.ego_turn,
-                ego_exit=plan.ego_exit, ego_lead=plan.ego_lead, density=plan.density, image_size=cfg.image_size, view_m=cfg.view_m,
-                frame_history=cfg.frame_history, core=self.core, run_id=f"{cfg.scenario}-{cfg.seed}"))
+                ego_exit=plan.ego_exit, ego_lead=plan.ego_lead, density=plan.density, image_size=cfg.image_size,
+                view_m=cfg.view_m, frame_history=cfg.frame_history, core=self.core, run_id=f"{cfg.scenario}-{cfg.seed}"))
         return self.sessions[key]
 
     def run(self, plan: EpisodePlan) -> tuple[dict, bytes | None]:
@@ -686,8 +687,9 @@ def register(subparsers) -> None:
     gen.add_argument("--core", choices=["auto", "stock", "fast"], default="auto", help="simulation core (default auto)")
     gen.add_argument("--labeller", choices=["kg"], default="kg", help="kg: the KG rules (the default and only one)")
     gen.add_argument("--lead-fraction", type=float, default=None,
-                     help=f"intersection: share of episodes starting a slower leader ahead of the ego that takes "
-                          f"another turn, the source of equally shared same-arm conflicts (default "
+                     help=f"intersection: share of episodes drawn with a leader, a crawling right-turner from the "
+                          f"ego's arm inside the junction ahead of it (egos turning right get none), the source "
+                          f"of equally shared same-arm conflicts (default "
                           f"{INTERSECTION_LEAD_FRACTION} at the intersection, 0 elsewhere; 0 reproduces datasets made "
                           f"before leaders)")
     gen.add_argument("--quiet", action="store_true", help="no progress bar")

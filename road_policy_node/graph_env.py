@@ -165,8 +165,9 @@ class _Graph:
 
     def __init__(self, context=None, extra_nodes=()):
         import rclpy
-        from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
+
+        from road.ros_support import make_executor
 
         self.rclpy = rclpy
         self.owns_context = context is None
@@ -174,7 +175,7 @@ class _Graph:
             context = rclpy.Context()
             rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
         self.context = context
-        self.executor = SingleThreadedExecutor(context=context)
+        self.executor = make_executor(context)
         for node in extra_nodes:
             self.executor.add_node(node)
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import time
 from collections import deque
 
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from std_msgs.msg import String
 
@@ -32,7 +31,7 @@ class Probe(Node):
         self.send_raw(codec.encode("road/action", {"seed": None, **command}))
 
 
-def spin_until(executor: SingleThreadedExecutor, condition, timeout_s: float = 20.0) -> bool:
+def spin_until(executor, condition, timeout_s: float = 20.0) -> bool:
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         executor.spin_once(timeout_sec=0.05)

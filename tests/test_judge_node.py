@@ -4,12 +4,11 @@ import json
 
 import numpy as np
 import pytest
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from std_msgs.msg import String
 
 from msgs_json import codec, topics
-from road.ros_support import image_message, qos
+from road.ros_support import image_message, make_executor, qos
 from road_judge_node.backends import BackendError
 from road_judge_node.node import JudgeNode
 from road_sim_node.node import SimNode
@@ -40,7 +39,7 @@ def collision():
 
 
 def executor_with(*nodes):
-    executor = SingleThreadedExecutor(context=nodes[0].context)
+    executor = make_executor(nodes[0].context)
     for node in nodes:
         executor.add_node(node)
     return executor

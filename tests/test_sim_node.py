@@ -3,11 +3,10 @@
 import json
 
 import pytest
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
 from msgs_json import topics
-from road.ros_support import image_array
+from road.ros_support import image_array, make_executor
 from road_sim_node.node import SimNode
 from ros_helpers import Probe, spin_until
 
@@ -17,7 +16,7 @@ def graph(ros_context):
     sim = SimNode("road_sim", context=ros_context, parameter_overrides=[
         Parameter("scenario", value="intersection"), Parameter("seed", value=4), Parameter("density", value=2)])
     probe = Probe(ros_context)
-    executor = SingleThreadedExecutor(context=ros_context)
+    executor = make_executor(ros_context)
     executor.add_node(sim)
     executor.add_node(probe)
     assert spin_until(executor, lambda: probe.action_pub.get_subscription_count() > 0

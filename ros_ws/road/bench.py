@@ -40,11 +40,11 @@ def measure_session(config: SimConfig, steps: int) -> float:
 
 def measure_graph(config: SimConfig, steps: int, timeout_s: float = 600) -> float:
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.signals import SignalHandlerOptions
 
     from road.graph import NodeSpec
     from road.launch import start_node_process
+    from road.ros_support import make_executor
 
     from road.bench_driver import BenchDriver
 
@@ -54,7 +54,7 @@ def measure_graph(config: SimConfig, steps: int, timeout_s: float = 600) -> floa
     context = rclpy.Context()
     rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
     driver = BenchDriver(context, config.seed, steps)
-    executor = SingleThreadedExecutor(context=context)
+    executor = make_executor(context)
     executor.add_node(driver)
     deadline = time.monotonic() + timeout_s
     try:

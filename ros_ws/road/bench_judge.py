@@ -3,8 +3,9 @@
 (1) ViT latency per collision frame: ``LiabilityClassifier.predict`` on BEV frames of real
 collisions, one at a time (p50, p99). (2) End to end: the sim node and the judge node each in their
 own process, a scripted aggressive driver and a listener in this process; latency from the
-collision's ``bev_stamp`` (taken by the sim just before it publishes the frame and the event) to the
-verdict's arrival here, over DDS. Goal: p99 under 20 ms end to end.
+collision's ``bev_stamp`` (taken by the sim once the step is simulated, before it renders and
+publishes the frame and the event) to the verdict's arrival here, over DDS. Goal: p99 under 20 ms
+end to end.
 """
 
 from __future__ import annotations
@@ -59,31 +60,43 @@ def bench_vit(scenario: str, frames: list[np.ndarray], test_time_turns: bool) ->
 
 
 class VerdictTimer(Node):
+    """Listens to collisions and verdicts; per verdict it keeps the time from the collision's BEV
+    stamp to the verdict's arrival, and to the collision event's own arrival here (the simulator's
+    rendering and publishing plus one DDS hop: what the judge cannot be faster than)."""
+
     def __init__(self, context):
         super().__init__("road_bench_verdicts", context=context)
         self.gate = MessageGate(self)
         self.latencies_ms: list[float] = []
+        self.event_ms: list[float] = []
         self.backend_ms: list[float] = []
         self.errors = 0
         self.gate.subscribe(topics.VERDICT, self.on_verdict)
-        self.stamps: dict[str, dict] = {}
-        self.gate.subscribe(topics.COLLISION, lambda c: self.stamps.__setitem__(c["collision_id"], c["bev_stamp"]))
+        self.events: dict[str, tuple[int, int]] = {}
+        """collision id -> (BEV stamp, arrival time here), in ns since the epoch."""
+        self.gate.subscribe(topics.COLLISION, self.on_collision)
+
+    def on_collision(self, collision: dict) -> None:
+        stamp = collision["bev_stamp"]
+        self.events[collision["collision_id"]] = (stamp["sec"] * 1_000_000_000 + stamp["nanosec"], time.time_ns())
 
     def on_verdict(self, verdict: dict) -> None:
         now = time.time_ns()
         if verdict["error"]:
             self.errors += 1
             return
-        stamp = self.stamps.pop(verdict["collision_id"], None)
-        if stamp is None:
+        event = self.events.pop(verdict["collision_id"], None)
+        if event is None:
             return
-        self.latencies_ms.append((now - (stamp["sec"] * 1_000_000_000 + stamp["nanosec"])) / 1e6)
+        stamp, arrived = event
+        self.latencies_ms.append((now - stamp) / 1e6)
+        self.event_ms.append((arrived - stamp) / 1e6)
         self.backend_ms.append(verdict["latency_ms"])
 
 
 def bench_end_to_end(scenario: str, count: int, seed: int, backend: str) -> VerdictTimer:
     from road.graph import NodeSpec, parse_graph
-    from road.launch import GraphRunner, start_node_process
+    from road.launch import GraphRunner, freeze_startup_heap, start_node_process
 
     children = [
         start_node_process(NodeSpec("sim", "road_sim", "", {"scenario": scenario, "seed": seed, "density": 1.5}),
@@ -96,6 +109,7 @@ def bench_end_to_end(scenario: str, count: int, seed: int, backend: str) -> Verd
         specs = parse_graph({"nodes": [{"kind": "driver", "parameters": {"driver": "aggressive", "seed": seed}}]})
         with GraphRunner(specs, extra_nodes=[lambda ctx: timers.append(VerdictTimer(ctx)) or timers[-1]]) as runner:
             timer = timers[0]
+            freeze_startup_heap()
             reason = runner.spin(timeout_s=900, until=lambda: len(timer.latencies_ms) >= count
                                  or any(c.poll() is not None for c in children))
         if reason != "condition" or len(timer.latencies_ms) < count:
@@ -122,6 +136,7 @@ def bench_judge(args) -> int:
         print(f"{scenario:<13} ViT predict, test-time turns:     {percentiles(bench_vit(scenario, frames, True))}")
         print(f"[bench judge] {scenario}: end to end over DDS ({args.backend}) ...", file=sys.stderr, flush=True)
         timer = bench_end_to_end(scenario, args.collisions, args.seed, args.backend)
+        print(f"{scenario:<13} stamp -> collision event here:   {percentiles(timer.event_ms)}  (sim render/publish, one hop)")
         print(f"{scenario:<13} judge node, receipt -> verdict:  {percentiles(timer.backend_ms)}")
         print(f"{scenario:<13} collision event -> verdict (DDS): {percentiles(timer.latencies_ms)}"
               f"  goal p99 < 20 ms: {'met' if np.percentile(timer.latencies_ms, 99) < 20 else 'NOT met'}")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import signal
@@ -34,8 +35,9 @@ class GraphRunner:
 
     def __init__(self, specs: list[NodeSpec], extra_nodes=()):
         import rclpy
-        from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
+
+        from road.ros_support import make_executor
 
         self.rclpy = rclpy
         self.context = rclpy.Context()
@@ -50,7 +52,7 @@ class GraphRunner:
         except BaseException:
             self.close()
             raise
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = make_executor(self.context)
         for node in self.nodes:
             self.executor.add_node(node)
 
@@ -106,8 +108,22 @@ class GraphRunner:
         self.close()
 
 
+def freeze_startup_heap() -> None:
+    """Collect once, then exempt every object alive now from the garbage collector.
+
+    A node process holds a few hundred thousand start-up objects (torch, timm, highway-env, rclpy).
+    A full collection walks them all: 36-360 ms measured in the judge process, each such pause
+    landing on whatever collision is being judged then. Frozen, they are never walked again; only
+    objects made while running are. Call it once per process, after its graph is built (objects
+    frozen are never freed, so not once per graph in a test process that builds many).
+    """
+    gc.collect()
+    gc.freeze()
+
+
 def run_single_process(specs: list[NodeSpec], timeout_s: float | None = None) -> int:
     with GraphRunner(specs) as runner:
+        freeze_startup_heap()
         reason = runner.spin(timeout_s)
     print(f"[road launch] graph stopped: {reason}", file=sys.stderr)
     return 0 if reason in ("finished", "SIGINT", "SIGTERM", "timeout", "shutdown") else 1
@@ -176,6 +192,7 @@ def run_node(spec: NodeSpec) -> int:
     """Body of ``road run``: one node in this process until it is finished or signalled."""
     try:
         with GraphRunner([spec]) as runner:
+            freeze_startup_heap()
             runner.spin()
     except (GraphError, ValueError, RuntimeError) as exc:  # bad parameter, missing model, unreachable KG
         print(f"road run {spec.kind}: {exc}", file=sys.stderr)

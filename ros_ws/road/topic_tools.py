@@ -29,9 +29,9 @@ class TopicTool:
         self.context = rclpy.Context()
         rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node(name, context=self.context, start_parameter_services=False)
-        from rclpy.executors import SingleThreadedExecutor
+        from road.ros_support import make_executor
 
-        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor = make_executor(self.context)
         self.executor.add_node(self.node)
 
     def close(self) -> None:

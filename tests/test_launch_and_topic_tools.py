@@ -19,12 +19,23 @@ DEMO_GRAPH = REPO / "ros_ws" / "launch" / "sim_demo.yaml"
 ROAD = [sys.executable, "-m", "road.cli"]
 
 
-def test_single_process_graph_runs_until_the_driver_is_finished():
+@pytest.mark.parametrize("executor", ["events", "single"])
+def test_single_process_graph_runs_until_the_driver_is_finished(executor, monkeypatch):
+    monkeypatch.setenv("ROAD_EXECUTOR", executor)  # the default and the fallback both drive a graph
     specs = load_graph(DEMO_GRAPH, ["road_driver.episodes=2", "road_sim.scenario=roundabout"])
     with GraphRunner(specs) as runner:
+        assert type(runner.executor).__name__ == {"events": "EventsExecutor", "single": "SingleThreadedExecutor"}[executor]
         assert runner.spin(timeout_s=120) == "finished"
         driver = runner.node("road_driver")
         assert driver.episodes_done == 2 and sum(driver.outcomes.values()) == 2
+
+
+def test_an_unknown_executor_is_named(ros_context, monkeypatch):
+    from road.ros_support import make_executor
+
+    monkeypatch.setenv("ROAD_EXECUTOR", "multi")
+    with pytest.raises(ValueError, match="ROAD_EXECUTOR='multi' is not one of events, single"):
+        make_executor(ros_context)
 
 
 @pytest.mark.parametrize("graph, message", [

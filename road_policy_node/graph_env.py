@@ -167,7 +167,7 @@ class _Graph:
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
-        from road.ros_support import make_executor
+        from road.executor import make_executor
 
         self.rclpy = rclpy
         self.owns_context = context is None

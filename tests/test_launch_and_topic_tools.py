@@ -30,12 +30,12 @@ def test_single_process_graph_runs_until_the_driver_is_finished(executor, monkey
         assert driver.episodes_done == 2 and sum(driver.outcomes.values()) == 2
 
 
-def test_an_unknown_executor_is_named(ros_context, monkeypatch):
-    from road.ros_support import make_executor
-
-    monkeypatch.setenv("ROAD_EXECUTOR", "multi")
-    with pytest.raises(ValueError, match="ROAD_EXECUTOR='multi' is not one of events, single"):
-        make_executor(ros_context)
+def test_an_unknown_executor_is_named_before_any_command_starts():
+    result = subprocess.run([*ROAD, "topic", "list"], env={**os.environ, "ROAD_EXECUTOR": "multi"},
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert "ROAD_EXECUTOR='multi' is not one of events, single" in result.stderr
+    assert "Traceback" not in result.stderr
 
 
 @pytest.mark.parametrize("graph, message", [

@@ -44,7 +44,7 @@ def measure_graph(config: SimConfig, steps: int, timeout_s: float = 600) -> floa
 
     from road.graph import NodeSpec
     from road.launch import start_node_process
-    from road.ros_support import make_executor
+    from road.executor import make_executor
 
     from road.bench_driver import BenchDriver
 

@@ -184,6 +184,13 @@ def _register_optional(sub, benches) -> None:
 def main(argv: list[str] | None = None) -> int:
     _ros_defaults()
     args = build_parser().parse_args(argv)
+    from road.executor import executor_choice
+
+    try:
+        executor_choice()  # a bad ROAD_EXECUTOR stops every command here, not deep inside one
+    except ValueError as exc:
+        print(f"road: {exc}", file=sys.stderr)
+        return 2
     return int(args.func(args) or 0)
 
 

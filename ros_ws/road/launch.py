@@ -37,7 +37,7 @@ class GraphRunner:
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
-        from road.ros_support import make_executor
+        from road.executor import make_executor
 
         self.rclpy = rclpy
         self.context = rclpy.Context()

@@ -7,8 +7,6 @@ running.
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -17,31 +15,6 @@ from std_msgs.msg import Float32, String
 
 from msgs_json import codec, topics
 from msgs_json.codec import MessageError
-
-EXECUTORS = ("events", "single")
-EXECUTOR_ENV = "ROAD_EXECUTOR"
-
-
-def make_executor(context):
-    """The executor every ROAD process spins its nodes with (one place to choose it).
-
-    ``events`` (default): rclpy's EventsExecutor, which waits in C++ and hands each message
-    to its callback as it arrives; ``single``: rclpy's SingleThreadedExecutor, which rebuilds a
-    wait set in Python on every spin. ``road bench judge`` measured the BEV frame's hand-off to
-    the judge at 0.7 ms p50 with the first and 2.2 ms with the second. The EventsExecutor is
-    marked experimental in Jazzy; ``ROAD_EXECUTOR=single`` goes back to the classic one.
-    """
-    choice = os.environ.get(EXECUTOR_ENV, "events")
-    if choice == "events":
-        from rclpy.experimental import EventsExecutor
-
-        return EventsExecutor(context=context)
-    if choice == "single":
-        from rclpy.executors import SingleThreadedExecutor
-
-        return SingleThreadedExecutor(context=context)
-    raise ValueError(f"{EXECUTOR_ENV}={choice!r} is not one of {', '.join(EXECUTORS)}")
-
 
 MESSAGE_CLASSES = {"std_msgs/msg/String": String, "std_msgs/msg/Float32": Float32, "sensor_msgs/msg/Image": Image}
 

@@ -167,8 +167,9 @@ class _Graph:
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
-        from road.executor import make_executor
+        from road.executor import executor_choice, make_executor
 
+        executor_choice()  # a bad ROAD_EXECUTOR fails here, before there is a context to clean up
         self.rclpy = rclpy
         self.owns_context = context is None
         if context is None:
@@ -189,8 +190,11 @@ class _Graph:
             if time.monotonic() > deadline:
                 raise StepTimeout(f"{what} did not complete within {timeout_s:.0f}s (is the simulator running?)")
 
-    def close(self) -> None:
+    def close(self, links=()) -> None:
+        """Executor first, then the links' nodes, then the context (the order of ``road.launch``)."""
         self.executor.shutdown(timeout_sec=1.0)
+        for link in links:
+            link.close()
         if self.owns_context:
             self.rclpy.try_shutdown(context=self.context)
 
@@ -235,8 +239,7 @@ class GraphDriveEnv(gym.Env):
         return self.link.result()
 
     def close(self) -> None:
-        self.link.close()
-        self.graph.close()
+        self.graph.close([self.link])
 
 
 class GraphVecEnv(VecEnv):
@@ -304,9 +307,7 @@ class GraphVecEnv(VecEnv):
         return np.stack(observations), np.array(rewards, dtype=np.float32), np.array(dones), infos
 
     def close(self) -> None:
-        for link in self.links:
-            link.close()
-        self.graph.close()
+        self.graph.close(self.links)
 
     def get_attr(self, attr_name, indices=None):
         return [getattr(self.links[i], attr_name) for i in self._get_indices(indices)]

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 
 from msgs_json import codec
 from road.graph import GraphError, load_graph, parse_graph
@@ -72,8 +73,15 @@ def run_tool(*args, timeout=60):
     return subprocess.run(ROAD + list(args), capture_output=True, text=True, timeout=timeout, cwd=REPO)
 
 
-def test_topic_tools_see_a_launched_multi_process_graph_which_stops_on_sigterm():
-    launcher = subprocess.Popen(ROAD + ["launch", str(DEMO_GRAPH), "--set", "road_driver.episodes=1000"],
+def test_topic_tools_see_a_launched_multi_process_graph_which_stops_on_sigterm(tmp_path):
+    # The backbone demo graph plus the live ViT judge on the shipped model (issue 4: a launched
+    # sim + judge prints verdicts with `road topic echo /road/judge/verdict`).
+    graph = yaml.safe_load(DEMO_GRAPH.read_text())
+    graph["nodes"].append({"kind": "judge", "name": "road_judge",
+                           "parameters": {"backend": "vit", "scenarios": ["intersection"]}})
+    graph_file = tmp_path / "sim_judge.yaml"
+    graph_file.write_text(yaml.safe_dump(graph))
+    launcher = subprocess.Popen(ROAD + ["launch", str(graph_file), "--set", "road_driver.episodes=1000"],
                                 cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                                 start_new_session=True)
     try:
@@ -82,6 +90,14 @@ def test_topic_tools_see_a_launched_multi_process_graph_which_stops_on_sigterm()
         payload = json.loads(echo.stdout.split("\n---")[0])
         codec.validate(payload, "road/collision")
         assert "valid road/collision v1" in echo.stderr
+
+        echo = run_tool("topic", "echo", "/road/judge/verdict", "--count", "1", "--timeout", "90", timeout=120)
+        assert echo.returncode == 0, echo.stderr
+        verdict = json.loads(echo.stdout.split("\n---")[0])
+        codec.validate(verdict, "road/verdict")
+        assert verdict["backend"] == "vit" and verdict["error"] is None
+        assert verdict["liability_class"] in ("primary", "shared", "secondary")
+        assert abs(sum(verdict["probabilities"].values()) - 1.0) < 1e-4
 
         listing = run_tool("topic", "list", "--wait", "5")  # discovery is slower on a loaded machine
         assert listing.returncode == 0, listing.stderr

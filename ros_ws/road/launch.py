@@ -31,14 +31,15 @@ def stop_on_signals():
 
 
 class GraphRunner:
-    """Owns one rclpy Context, the nodes of a graph and a single-threaded executor."""
+    """Owns one rclpy Context, the nodes of a graph and the executor of ``road.executor.make_executor``."""
 
     def __init__(self, specs: list[NodeSpec], extra_nodes=()):
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
-        from road.executor import make_executor
+        from road.executor import executor_choice, make_executor
 
+        executor_choice()  # a bad ROAD_EXECUTOR fails here, before there is a context to clean up
         self.rclpy = rclpy
         self.context = rclpy.Context()
         rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
@@ -112,11 +113,14 @@ def freeze_startup_heap() -> None:
     """Collect once, then exempt every object alive now from the garbage collector.
 
     A node process holds a few hundred thousand start-up objects (torch, timm, highway-env, rclpy).
-    A full collection walks them all: 36-360 ms measured in the judge process, each such pause
+    A full collection walks them all: 115-360 ms measured in the judge process, each such pause
     landing on whatever collision is being judged then. Frozen, they are never walked again; only
-    objects made while running are. Call it once per process, after its graph is built (objects
-    frozen are never freed, so not once per graph in a test process that builds many).
+    objects made while running are. Meant for once per process, after its graph is built: reference
+    cycles among frozen objects are never collected, so a second call (a second graph in the same
+    process) does nothing rather than freeze the first graph's leftovers too.
     """
+    if gc.get_freeze_count():
+        return
     gc.collect()
     gc.freeze()
 

@@ -2,7 +2,9 @@
 
 Prints accuracy, weighted precision / recall / F1, per-class recall and the confusion matrix; writes
 a confusion-matrix PNG, a markdown report and a JSON of the figures; records the evaluation in the
-model's ``.manifest.json`` when that manifest describes this very file (same sha256). It also says
+model's ``.manifest.json`` when that manifest describes this very file (same sha256) and the report
+is written beside the model (a report sent elsewhere is a scratch evaluation and leaves a shipped
+manifest as it is). It also says
 whether the data is held out: a dataset made with the training set's base seed is not.
 """
 
@@ -200,7 +202,8 @@ def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefi
         atomic.write_bytes(report_prefix.with_name(report_prefix.name + ".md"), format_report(result).encode())
         atomic.write_json(report_prefix.with_name(report_prefix.name + ".json"), result)
     model_manifest = manifest_path_of(model_path)
-    if model_manifest.exists():
+    beside_model = report_prefix is not None and report_prefix.resolve().parent == model_path.resolve().parent
+    if beside_model and model_manifest.exists():
         document = json.loads(model_manifest.read_text())
         if document.get("sha256") == result["model_sha256"]:
             turns = "" if result["test_time_turns"] == [0] else ":turns" + "".join(map(str, result["test_time_turns"]))
@@ -252,7 +255,9 @@ def register(verbs) -> None:
     evaluate_parser.add_argument("--split", default="test", choices=["train", "val", "test", "all"])
     evaluate_parser.add_argument("--report", default=None,
                                  help="report path prefix: writes PREFIX.md, PREFIX.json, PREFIX.confusion.png "
-                                      "(default: the model path without .pt)")
+                                      "(default: the model path without .pt). A report beside the model is also "
+                                      "recorded in the model's manifest; one written elsewhere is a scratch "
+                                      "evaluation and leaves the manifest alone")
     evaluate_parser.add_argument("--test-time-turns", action="store_true",
                                  help="average over the label-preserving quarter turns the model was trained with "
                                       "(what the judge node's test_time_turns parameter does)")

@@ -135,6 +135,13 @@ def test_evaluate_writes_report_and_confusion_png(trained):
     assert (root / "report" / "eval.confusion.png").is_file()
     assert "weighted F1" in (root / "report" / "eval.md").read_text()
     assert result["held_out"] is True and result["separate_seed"] is False
+    manifest = json.loads(model_path.with_name("judge_intersection.manifest.json").read_text())
+    assert not manifest.get("evaluations")  # a report sent elsewhere leaves the model's manifest alone
+
+    evaluate(model_path, data, "test", model_path.with_name("judge_intersection.test"), progress=False)
+    manifest = json.loads(model_path.with_name("judge_intersection.manifest.json").read_text())
+    (record,) = manifest["evaluations"].values()  # a report beside the model is recorded in it
+    assert record["split"] == "test" and record["samples"] == result["metrics"]["samples"]
 
 
 def test_missing_model_file_names_the_file(tmp_path):

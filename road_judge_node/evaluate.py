@@ -4,8 +4,8 @@ Prints accuracy, weighted precision / recall / F1, per-class recall and the conf
 a confusion-matrix PNG, a markdown report and a JSON of the figures; records the evaluation in the
 model's ``.manifest.json`` when that manifest describes this very file (same sha256) and the report
 is written beside the model (a report sent elsewhere is a scratch evaluation and leaves a shipped
-manifest as it is). It also says
-whether the data is held out: a dataset made with the training set's base seed is not.
+manifest as it is). It also says whether the data is held out: a dataset made with the training
+set's base seed is not.
 """
 
 from __future__ import annotations

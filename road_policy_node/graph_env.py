@@ -167,16 +167,16 @@ class _Graph:
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
-        from road.executor import executor_choice, make_executor
+        from road.executor import executor_class
 
-        executor_choice()  # a bad ROAD_EXECUTOR fails here, before there is a context to clean up
+        executor_type = executor_class()  # before the context: a bad ROAD_EXECUTOR leaves nothing to clean up
         self.rclpy = rclpy
         self.owns_context = context is None
         if context is None:
             context = rclpy.Context()
             rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
         self.context = context
-        self.executor = make_executor(context)
+        self.executor = executor_type(context=context)
         for node in extra_nodes:
             self.executor.add_node(node)
 

@@ -20,6 +20,19 @@ def executor_choice() -> str:
     return choice
 
 
+def executor_class():
+    """What makes the executor ``ROAD_EXECUTOR`` names, called as ``(context=...)`` (rclpy's
+    EventsExecutor is a factory function, the SingleThreadedExecutor a class); a bad value is a
+    ValueError. Resolve it before creating a Context, and a bad value leaves nothing to clean up."""
+    if executor_choice() == "events":
+        from rclpy.experimental import EventsExecutor
+
+        return EventsExecutor
+    from rclpy.executors import SingleThreadedExecutor
+
+    return SingleThreadedExecutor
+
+
 def make_executor(context):
     """The executor every ROAD process spins its nodes with (one place to choose it).
 
@@ -30,10 +43,4 @@ def make_executor(context):
     EventsExecutor is marked experimental in Jazzy; ``ROAD_EXECUTOR=single`` goes back to the
     classic one.
     """
-    if executor_choice() == "events":
-        from rclpy.experimental import EventsExecutor
-
-        return EventsExecutor(context=context)
-    from rclpy.executors import SingleThreadedExecutor
-
-    return SingleThreadedExecutor(context=context)
+    return executor_class()(context=context)

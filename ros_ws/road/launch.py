@@ -37,9 +37,9 @@ class GraphRunner:
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
-        from road.executor import executor_choice, make_executor
+        from road.executor import executor_class
 
-        executor_choice()  # a bad ROAD_EXECUTOR fails here, before there is a context to clean up
+        executor_type = executor_class()  # before the context: a bad ROAD_EXECUTOR leaves nothing to clean up
         self.rclpy = rclpy
         self.context = rclpy.Context()
         rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
@@ -53,7 +53,7 @@ class GraphRunner:
         except BaseException:
             self.close()
             raise
-        self.executor = make_executor(self.context)
+        self.executor = executor_type(context=self.context)
         for node in self.nodes:
             self.executor.add_node(node)
 

@@ -28,6 +28,25 @@ INTERSECTION_PRIORITY_ARMS = ("west", "east")
 PRIORITY_ROAD_MIN_LANE_PRIORITY = 2
 MOVING_MPS = 0.3            # below this a party counts as standing still
 REVERSING_MPS = -0.1
+REVERSING_WINDOW_S = 1.0
+REVERSING_MIN_M = 0.2
+"""Reversing (RTSL-IR Art. 50) is sustained backward motion: backwards at the impact and at least
+this far back along its own heading over the last REVERSING_WINDOW_S. highway-env does not clamp a
+braking car's speed at zero, so a car that has just braked to a stop reads a small negative speed
+in the impact frame after moving forward all along: that car stopped, it did not reverse."""
+JOIN_S = 1.0
+"""A vehicle that came into a stream (off a roundabout entry onto the ring, or into a road already
+carrying traffic) less than this long before the impact had not yet joined it: the driver already
+in the stream had less than a driver's perception-reaction time (about 1 s) to answer the entry,
+so the entrant cut in rather than gave way (RTSL-IR Art. 51 item 2, Art. 52)."""
+CROSSING_WINDOW_S = 1.0
+CROSSING_MIN_M = 1.0
+"""A vehicle crosses the ring's lanes (RTSL-IR Art. 44 para. 2) when its distance from the ring's
+centre changed by at least this much over the last CROSSING_WINDOW_S, from the lane it was in
+towards another: circulating in a lane drifts a few decimetres; highway-env steers a car that
+leaves from the inner lane across the outer one without setting a lane-change flag."""
+STANDING_S = 1.0
+"""A party stands when it has not moved faster than MOVING_MPS for at least this long."""
 HARD_BRAKING_MPS2 = -4.0
 SPEED_TOLERANCE_MPS = 0.1   # numerical tolerance before a party counts as over the limit
 
@@ -155,9 +174,31 @@ def _moving(view: PartyView):
     return abs(float(view.me["speed_mps"])) > MOVING_MPS
 
 
+def _state_ago(view: PartyView, party: dict, seconds: float) -> list:
+    """The party's track state ``seconds`` before the impact (its oldest one if the track is shorter)."""
+    track = party["track"]
+    frames = int(round(seconds / float(view.payload["track_frame_s"])))
+    return track[max(0, len(track) - 1 - frames)]
+
+
+def backward_m(view: PartyView, party: dict, seconds: float) -> float:
+    """How far the party moved backwards along its current heading over the last ``seconds``."""
+    then, now = _state_ago(view, party, seconds), party["track"][-1]
+    heading = float(party["heading_rad"])
+    return -((now[0] - then[0]) * math.cos(heading) + (now[1] - then[1]) * math.sin(heading))
+
+
 @party_fact("reversing")
 def _reversing(view: PartyView):
-    return float(view.me["speed_mps"]) < REVERSING_MPS
+    return (float(view.me["speed_mps"]) < REVERSING_MPS
+            and backward_m(view, view.me, REVERSING_WINDOW_S) >= REVERSING_MIN_M)
+
+
+@party_fact("standing")
+def _standing(view: PartyView):
+    frames = int(round(STANDING_S / float(view.payload["track_frame_s"]))) + 1
+    recent = view.me["track"][-frames:]
+    return len(recent) == frames and all(abs(state[3]) <= MOVING_MPS for state in recent)
 
 
 @party_fact("rolling_back")
@@ -171,13 +212,56 @@ def _checked_behind(view: PartyView):
     return None
 
 
+# --- the ring's lanes by position -------------------------------------------------------------
+def _ring(view: PartyView) -> dict | None:
+    return view.payload["layout"]["ring"]
+
+
+def _radius(ring: dict, x: float, y: float) -> float:
+    return math.hypot(x - ring["centre"][0], y - ring["centre"][1])
+
+
+def ring_lane_at(ring: dict, radius: float) -> int:
+    """Ring lane (0 inner ...) whose width contains ``radius``; len(lanes) outside the outer lane
+    (an entry's or exit's mouth), -1 inside the inner lane."""
+    radii, half = ring["lane_radii_m"], ring["lane_width_m"] / 2
+    for lane, centre in enumerate(radii):
+        if abs(radius - centre) <= half:
+            return lane
+    return len(radii) if radius > radii[-1] else -1
+
+
+def ring_crossing(view: PartyView, party: dict) -> tuple[int, float] | None:
+    """(ring lane it was in, radial move [m]) when the party crossed the ring's lanes over the last
+    CROSSING_WINDOW_S (see CROSSING_MIN_M); None otherwise, also for a vehicle that was not yet on
+    the ring's lanes then (entering is RTSL-IR Art. 51 item 2's business, not a lane change)."""
+    ring = _ring(view)
+    if ring is None:
+        return None
+    then, now = _state_ago(view, party, CROSSING_WINDOW_S), party["track"][-1]
+    was = ring_lane_at(ring, _radius(ring, then[0], then[1]))
+    if not 0 <= was < len(ring["lane_radii_m"]):
+        return None
+    moved = _radius(ring, now[0], now[1]) - _radius(ring, then[0], then[1])
+    return (was, moved) if abs(moved) >= CROSSING_MIN_M else None
+
+
+@party_fact("crossing_ring_lanes")
+def _crossing_ring_lanes(view: PartyView):
+    return None if _ring(view) is None else ring_crossing(view, view.me) is not None
+
+
 @party_fact("lane_changing")
 def _lane_changing(view: PartyView):
-    return bool(view.me["lane_changing"])
+    return bool(view.me["lane_changing"]) or ring_crossing(view, view.me) is not None
 
 
 @party_fact("lane_change_direction")
 def _lane_change_direction(view: PartyView):
+    crossing = ring_crossing(view, view.me)
+    if crossing is not None:
+        # Counter-clockwise ring in right-hand traffic: the outside of the ring is the driver's right.
+        return "right" if crossing[1] > 0 else "left"
     target = view.me["target_lane_index"]
     lane = view.me["lane_index"]
     if not view.me["lane_changing"] or target is None or target[2] == lane[2]:
@@ -188,6 +272,15 @@ def _lane_change_direction(view: PartyView):
 
 @party_fact("changing_into_other_lane")
 def _changing_into_other_lane(view: PartyView):
+    crossing = ring_crossing(view, view.me)
+    if crossing is not None:
+        ring = _ring(view)
+        was, moved = crossing
+        theirs = ring_lane_at(ring, _radius(ring, *view.them["position"]))
+        if theirs == len(ring["lane_radii_m"]) and view.them["region"] not in ("ring", "ring_exit"):
+            return False  # beyond the outer lane on an entry: an entrant, not a lane anyone moves into
+        # Towards the ring lane the other party is in (or the exit it is leaving by, beyond the outer lane).
+        return theirs >= 0 and theirs != was and (theirs > was) == (moved > 0)
     target = view.me["target_lane_index"]
     if not view.me["lane_changing"] or target is None:
         return False
@@ -227,18 +320,84 @@ def _same_lane(payload: dict):
 
 
 # --- F05 order --------------------------------------------------------------------------------
+def _ahead_of(view: PartyView) -> bool:
+    """The other party was ahead of this one: in front of it, and this one behind the other."""
+    return abs(view.my_bearing_of_them) < 90 <= abs(view.their_bearing_of_me)
+
+
+def _ring_run_start(party: dict) -> float | None:
+    """When the party came onto the ring from an entry (its latest unbroken run of ring lanes
+    follows an entry lane); None if it did not come from an entry within its lane history."""
+    history = party["lane_history"]
+    start = None
+    for entry in reversed(history):
+        if entry["stream"].startswith("ring:"):
+            start = entry["since_s"]
+            continue
+        return start if entry["stream"].startswith("in:") else None
+    return None
+
+
+@collision_fact("same_stream")
+def _same_stream(payload: dict):
+    """Both parties travelled in one stream, in file, before the impact (F04/F05): the one behind
+    had the one ahead in front of it, so a collision between them is one of following.
+
+    Intersection: from the same arm (its single-lane approach), or in the same road now with the
+    later of the two having joined it at least JOIN_S before the impact or behind the other.
+    Roundabout: in the same lane now (entry, ring lane or exit) on the same terms. A later joiner
+    that came in less than JOIN_S before, ahead of or beside the other, merged into its path: that
+    collision is decided by the right of way, not by following distance.
+    """
+    ego, other = payload["ego"], payload["other"]
+    if payload["scenario"] == "intersection" and ego["origin"] is not None and ego["origin"] == other["origin"]:
+        return True
+    if ego["stream"] != other["stream"]:
+        return False
+    time_s = float(payload["time_s"])
+    later = max((ego, other), key=lambda party: party["joined_stream_s"])
+    if time_s - float(later["joined_stream_s"]) >= JOIN_S:
+        return True
+    view = PartyView(payload, "ego" if later is ego else "other", later, other if later is ego else ego)
+    return _ahead_of(view)  # the later joiner came in behind the other
+
+
 @party_fact("is_rear_party")
 def _is_rear(view: PartyView):
-    if view.impact["type"] != "rear_end":
-        return False
-    return abs(view.my_bearing_of_them) < 90 <= abs(view.their_bearing_of_me)
+    """F05/F08: this party ran into the vehicle ahead of it in their stream, its front into the
+    other's rear or side (a rear-end, also when the vehicle ahead had begun to turn)."""
+    return (view.impact[_part_key(view.role)] == "front" and view.impact[_part_key(_other_role(view.role))] != "front"
+            and _ahead_of(view) and _same_stream(view.payload) is True)
 
 
 @party_fact("is_front_party")
 def _is_front(view: PartyView):
-    if view.impact["type"] != "rear_end":
+    return _is_rear(PartyView(view.payload, _other_role(view.role), view.them, view.me))
+
+
+def _other_role(role: str) -> str:
+    return "other" if role == "ego" else "ego"
+
+
+def _part_key(role: str) -> str:
+    return f"{role}_part"
+
+
+@party_fact("ran_into_standing_vehicle")
+def _ran_into_standing(view: PartyView):
+    """This party, moving, ran its front into a vehicle standing still in its path: a vehicle ahead
+    (waiting, or the wreck of an earlier collision), whatever way the standing one faces. At the
+    intersection only outside the junction box, where the right of way decides instead; at the
+    roundabout not into a vehicle standing at an entry's mouth (it is still entering)."""
+    if view.impact[_part_key(view.role)] != "front" or not _moving(view):
         return False
-    return abs(view.their_bearing_of_me) < 90 <= abs(view.my_bearing_of_them)
+    if not _standing(PartyView(view.payload, _other_role(view.role), view.them, view.me)):
+        return False
+    if view.scenario == "intersection":
+        return view.me["region"] in ("approach", "exit") and view.them["region"] in ("approach", "exit")
+    # Roundabout: anywhere on the ring or the ways in and out, except a vehicle standing at an entry's
+    # mouth, which has not entered: the circulating traffic there still has the right of way.
+    return not _entering(PartyView(view.payload, _other_role(view.role), view.them, view.me))
 
 
 # --- F06 / F07 speed and gap ----------------------------------------------------------------------
@@ -293,17 +452,13 @@ def _impact_type(payload: dict):
 
 @party_fact("impact_side")
 def _impact_side(view: PartyView):
-    bearing = view.my_bearing_of_them
-    if abs(bearing) <= 45:
-        return "front"
-    if abs(bearing) >= 135:
-        return "rear"
-    return "right" if bearing > 0 else "left"
+    # The part of this party's body at the contact point (impact.<role>_part, AHP 碰撞部位).
+    return view.impact[_part_key(view.role)]
 
 
 @party_fact("struck_with_front")
 def _struck_with_front(view: PartyView):
-    return view.impact["striker"] in (view.role, "both")
+    return view.impact[_part_key(view.role)] == "front"
 
 
 @collision_fact("closing_speed_mps")
@@ -331,10 +486,10 @@ def _lane_priority(view: PartyView):
 def _on_priority_road(view: PartyView):
     if view.scenario != "intersection":
         return None  # a roundabout has no priority road; R51.i2 decides there
-    if view.me["region"] in ("approach", "junction"):
-        return int(view.me["lane_priority"]) >= PRIORITY_ROAD_MIN_LANE_PRIORITY
-    # Exit lanes in intersection-v0 carry the priority of a neighbouring corner, so the road the
-    # party came from decides once it has left the junction.
+    # Priority belongs to the road a vehicle travels on by its route (it came from the east-west
+    # road), not to the lane nearest its centre: a left-turner swinging wide, or a wreck pushed
+    # onto another arm, keeps the standing its route gives it. (lane_priority, the nearest lane's
+    # number, also differs on exit lanes, which highway-env builds in a neighbouring corner's loop.)
     origin = view.me["origin"]
     return None if origin is None else origin in INTERSECTION_PRIORITY_ARMS
 
@@ -380,12 +535,31 @@ def _in_zone(view: PartyView):
 
 @party_fact("in_roundabout")
 def _in_roundabout(view: PartyView):
-    return view.scenario == "roundabout" and view.me["region"] in ("ring", "ring_exit")
+    """Already in the roundabout: circulating on the ring or leaving it, and not still entering."""
+    return view.scenario == "roundabout" and view.me["region"] in ("ring", "ring_exit") and not _entering(view)
 
 
 @party_fact("entering_roundabout")
 def _entering(view: PartyView):
-    return view.scenario == "roundabout" and view.me["region"] in ("approach", "entry")
+    """Entering the roundabout (RTSL-IR Art. 51 item 2): on the way in, or come off an entry onto
+    the ring without having joined the circulating stream yet, i.e. less than JOIN_S on the ring,
+    or its centre still outside the ring's lanes within the last JOIN_S (an entry's mouth): the
+    nearest lane turning to a ring lane does not end the duty to give way."""
+    if view.scenario != "roundabout":
+        return False
+    if view.me["region"] in ("approach", "entry"):
+        return True
+    if view.me["region"] != "ring":
+        return False
+    came_on = _ring_run_start(view.me)
+    if came_on is None:
+        return False
+    if float(view.payload["time_s"]) - came_on < JOIN_S:
+        return True
+    ring = _ring(view)
+    frames = int(round(JOIN_S / float(view.payload["track_frame_s"]))) + 1
+    outer = len(ring["lane_radii_m"])
+    return any(ring_lane_at(ring, _radius(ring, x, y)) >= outer for x, y, _, _ in view.me["track"][-frames:])
 
 
 @party_fact("leaving_roundabout")

@@ -72,6 +72,9 @@ class Information:
     question: str
     values: tuple[str, ...] = ()
     unit: str | None = None
+    notion: str | None = None
+    """How the fact is read in the law's terms (and from the simulator), for the facts whose
+    legal notion differs from the simulator's bookkeeping."""
 
 
 @dataclass(frozen=True)
@@ -136,7 +139,8 @@ def build(raw: dict[str, dict], version: str) -> TrkgData:
         data.articles[a["id"]] = Article(a["id"], a["regulation"], a["number"], tuple(a["paragraphs"]), a["title"])
     for i in raw["information"]["items"]:
         data.information[i["id"]] = Information(i["id"], i["fact"], i["scope"], i["type"], i["code"], i["source"],
-                                                i["question"], tuple(i.get("values", ())), i.get("unit"))
+                                                i["question"], tuple(i.get("values", ())), i.get("unit"),
+                                                i.get("notion"))
     for s in raw["standards"]["items"]:
         assigns = s.get("assigns") or {}
         data.standards[s["id"]] = Standard(

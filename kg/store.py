@@ -83,6 +83,8 @@ def node_rows(data: TrkgData) -> dict[str, list[dict]]:
             row["values"] = list(i.values)
         if i.unit:
             row["unit"] = i.unit
+        if i.notion:
+            row["notion"] = i.notion
         rows["Information"].append(row)
     for s in data.standards.values():
         row = {"id": s.id, "name": s.name, "term_zh": s.term_zh, "duty": s.duty, "at_fault": s.at_fault,
@@ -148,7 +150,7 @@ def scene_from_props(p: dict, applies: tuple[str, ...] = ()) -> Scene:
 
 def information_from_props(p: dict) -> Information:
     return Information(p["id"], p["fact"], p["scope"], p["type"], p["code"], p["source"], p["question"],
-                       tuple(p.get("values") or ()), p.get("unit"))
+                       tuple(p.get("values") or ()), p.get("unit"), p.get("notion"))
 
 
 # The text a word search looks in, per label (fixed Cypher, chosen by a whitelisted label).

@@ -183,7 +183,8 @@ def plan_episode(config: DatasetConfig, episode: int) -> EpisodePlan:
 class KgLabeller:
     """The KG rule-based responsibility assignment (kg.judge, issue 3), in-memory (no graph server).
 
-    Its version joins the KG's own version string with a hash of the KG data files, so labels made
+    Its version joins the KG's own version string with a hash of the KG data files and of the code
+    that reads facts and evaluates rules (kg/facts.py, conditions.py, inference.py), so labels made
     from edited rules never pass for labels of the released ones.
     """
 
@@ -202,6 +203,10 @@ class KgLabeller:
         for path in sorted(Path(DATA_DIR).rglob("*")):
             if path.is_file():
                 digest.update(path.relative_to(DATA_DIR).as_posix().encode() + b"\0" + path.read_bytes())
+        # The code that reads the facts and evaluates the rules labels as much as the data does.
+        for module in ("facts.py", "conditions.py", "inference.py"):
+            path = Path(DATA_DIR).parent / module
+            digest.update(module.encode() + b"\0" + path.read_bytes())
         self.version = f"{kg_judge.KG_VERSION}+data.{digest.hexdigest()[:12]}"
 
     def label(self, collision: dict) -> dict:

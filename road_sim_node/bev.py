@@ -3,7 +3,7 @@
 pygame under ``SDL_VIDEODRIVER=dummy`` draws black frames and doubles highway-env's step cost, so
 ROAD renders its own view: north-up, centred on the ego, road and markings from the lane geometry
 (pre-drawn once per map), vehicles as oriented boxes with a darker front, lit white reversing lamps
-across the rear of a vehicle that is moving backwards, and each vehicle's recent path as a fading
+across the rear of a vehicle that is reversing (sustained backward motion), and each vehicle's recent path as a fading
 trail (the motion cue a single frame lacks). The same state always gives the same pixels.
 """
 
@@ -16,6 +16,8 @@ import cv2
 import numpy as np
 from highway_env.road.lane import LineType
 
+from road_sim_node import geometry
+
 BACKGROUND = (46, 64, 46)
 ROAD = (96, 96, 96)
 MARKING = (235, 235, 235)
@@ -23,9 +25,13 @@ EGO = (0, 220, 0)
 OTHER = (70, 110, 235)
 REVERSING_LAMP = (255, 255, 255)
 REVERSING_MPS = -0.1
-"""Speed below which a vehicle shows its reversing lamps: the threshold of the rules' ``reversing``
-fact (kg.facts.REVERSING_MPS), so the frame shows exactly what the label reads. A reversing vehicle
-otherwise differs from a slow forward one by about one pixel of trail."""
+REVERSING_WINDOW_S = 1.0
+REVERSING_MIN_M = 0.2
+"""A vehicle shows its reversing lamps when it reverses as the rules' ``reversing`` fact reads it
+(kg.facts, same constants): backwards at this instant and at least REVERSING_MIN_M back along its
+heading over the last REVERSING_WINDOW_S, so a car that has just braked to a stop, whose simulated
+speed dips below zero, shows none. A reversing vehicle otherwise differs from a slow forward one by
+about one pixel of trail."""
 GIVE_WAY_LANE_PRIORITY = 1
 """Minor-road approaches (north-south, priority 1) get a give-way line at the junction entry."""
 
@@ -95,18 +101,12 @@ def road_canvas(scenario: str, network, pixels_per_m: float, margin_m: float) ->
     return _CANVASES[key]
 
 
-def _box_corners(x: float, y: float, heading: float, length: float, width: float) -> np.ndarray:
-    c, s = math.cos(heading), math.sin(heading)
-    half_l, half_w = length / 2, width / 2
-    local = np.array([[half_l, half_w], [half_l, -half_w], [-half_l, -half_w], [-half_l, half_w]])
-    return local @ np.array([[c, s], [-s, c]]) + np.array([x, y])
-
-
 class BevRenderer:
     """Draws ego-centred frames of ``size`` x ``size`` pixels covering ``view_m`` metres."""
 
-    def __init__(self, canvas: RoadCanvas, size: int, view_m: float, trail_frames: int):
+    def __init__(self, canvas: RoadCanvas, size: int, view_m: float, trail_frames: int, frames_per_s: float):
         self.canvas = canvas
+        self.reversing_frames = int(round(REVERSING_WINDOW_S * frames_per_s))
         self.size = size
         self.view_m = view_m
         self.trail_frames = trail_frames
@@ -137,14 +137,21 @@ class BevRenderer:
         for track, length, width, is_ego in drawn:
             x, y, heading, _ = track[-1]
             colour = EGO if is_ego else OTHER
-            corners = to_frame(_box_corners(x, y, heading, length, width))
+            corners = to_frame(geometry.box_corners(x, y, heading, length, width))
             cv2.fillPoly(frame, [corners], colour)
-            front = to_frame(_box_corners(x + 0.375 * length * math.cos(heading), y + 0.375 * length * math.sin(heading), heading, length / 4, width))
+            front = to_frame(geometry.box_corners(x + 0.375 * length * math.cos(heading), y + 0.375 * length * math.sin(heading), heading, length / 4, width))
             cv2.fillPoly(frame, [front], tuple(int(c * 0.45) for c in colour))
-            if track[-1][3] < REVERSING_MPS:
+            if self._reversing(track):
                 rear_x, rear_y = x - 0.4 * length * math.cos(heading), y - 0.4 * length * math.sin(heading)
-                cv2.fillPoly(frame, [to_frame(_box_corners(rear_x, rear_y, heading, length / 5, width))], REVERSING_LAMP)
+                cv2.fillPoly(frame, [to_frame(geometry.box_corners(rear_x, rear_y, heading, length / 5, width))], REVERSING_LAMP)
         return frame
+
+    def _reversing(self, track) -> bool:
+        x, y, heading, speed = track[-1]
+        if speed >= REVERSING_MPS:
+            return False
+        then = track[max(0, len(track) - 1 - self.reversing_frames)]
+        return -((x - then[0]) * math.cos(heading) + (y - then[1]) * math.sin(heading)) >= REVERSING_MIN_M
 
     def _draw_trail(self, frame, to_frame, track, colour) -> None:
         points = list(track)[-self.trail_frames - 1:]

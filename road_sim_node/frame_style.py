@@ -4,10 +4,12 @@ A judge model learns one picture. Datasets and model checkpoints record the styl
 drawn in, and the judge refuses a model trained on another style rather than misread new frames.
 """
 
-BEV_STYLE = 2
+BEV_STYLE = 3
 """1: vehicles as boxes with darker fronts, and motion trails; the frame of a collision step drawn at
 the end of the step. 2: + white reversing lamps on a vehicle moving backwards, and the frame of a
-collision step drawn at the impact instant (the states the rules judge)."""
+collision step drawn at the impact instant (the states the rules judge). 3: the lamps only on a
+vehicle that reverses (sustained backward motion, as the rules read it), not on one whose simulated
+speed dips below zero as it brakes to a stop."""
 
 LEGACY_BEV_STYLE = 1
 """The style of datasets and models made before the style was recorded."""

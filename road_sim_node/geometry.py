@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 INTERSECTION_ARMS = ("south", "west", "north", "east")
 COMPASS = {"s": "south", "e": "east", "n": "north", "w": "west"}
 # Counter-clockwise ring order in right-hand traffic, starting at the south entry.
@@ -97,3 +99,91 @@ def bearing_deg(from_position, from_heading: float, to_position) -> float:
     """
     dx, dy = to_position[0] - from_position[0], to_position[1] - from_position[1]
     return wrap_degrees(math.degrees(math.atan2(dy, dx) - from_heading))
+
+
+def stream(scenario: str, lane_index: tuple) -> str:
+    """The traffic stream a lane belongs to: the road along which vehicles drive in file.
+
+    Vehicles in one stream have an order (who is ahead); two streams meet at a merge or a crossing,
+    where the right of way decides. Intersection: each arm's approach, each connector through the
+    junction and each exit road; roundabout: each arm's way in (approach and entry), each ring lane
+    (the ring's segments are one carriageway) and each arm's way out.
+    """
+    start, end = lane_index[0], lane_index[1]
+    kind = region(scenario, lane_index)
+    if scenario == "intersection":
+        if kind == "approach":
+            return f"approach:{intersection_arm(start)}"
+        if kind == "junction":
+            return f"junction:{intersection_arm(start)}->{intersection_arm(end)}"
+        if kind == "exit":
+            return f"exit:{intersection_arm(end)}"
+        return f"other:{start}->{end}"
+    if kind in ("approach", "entry"):
+        return f"in:{roundabout_arm(start)}"
+    if kind == "ring":
+        return f"ring:{int(lane_index[2])}"
+    if kind in ("ring_exit", "exit"):
+        return f"out:{roundabout_arm(start)}"
+    return f"other:{start}->{end}"
+
+
+def box_corners(x: float, y: float, heading: float, length: float, width: float) -> np.ndarray:
+    """Corners of a vehicle's body (front-left, front-right, rear-right, rear-left in its frame)."""
+    c, s = math.cos(heading), math.sin(heading)
+    half_l, half_w = length / 2, width / 2
+    local = np.array([[half_l, half_w], [half_l, -half_w], [-half_l, -half_w], [-half_l, half_w]])
+    return local @ np.array([[c, s], [-s, c]]) + np.array([x, y])
+
+
+def convex_overlap(subject: np.ndarray, clip: np.ndarray) -> np.ndarray:
+    """The overlap of two convex polygons (Sutherland-Hodgman); empty (0 x 2) when they do not meet."""
+    def side(a, b, p):
+        return (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+
+    orientation = 1.0 if _signed_area(clip) >= 0 else -1.0
+    output = [np.asarray(p, float) for p in subject]
+    for k in range(len(clip)):
+        a, b = clip[k], clip[(k + 1) % len(clip)]
+        points, output = output, []
+        for j, p in enumerate(points):
+            q = points[(j + 1) % len(points)]
+            p_in, q_in = orientation * side(a, b, p) >= 0, orientation * side(a, b, q) >= 0
+            if p_in:
+                output.append(p)
+            if p_in != q_in:
+                sp, sq = side(a, b, p), side(a, b, q)
+                output.append(p + (q - p) * (sp / (sp - sq)))
+        if not output:
+            return np.zeros((0, 2))
+    return np.array(output)
+
+
+def _signed_area(polygon: np.ndarray) -> float:
+    x, y = polygon[:, 0], polygon[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+def polygon_centroid(polygon: np.ndarray) -> np.ndarray:
+    area = _signed_area(polygon)
+    if abs(area) < 1e-9:
+        return polygon.mean(axis=0)
+    x, y = polygon[:, 0], polygon[:, 1]
+    cross = x * np.roll(y, -1) - np.roll(x, -1) * y
+    return np.array([np.dot(x + np.roll(x, -1), cross), np.dot(y + np.roll(y, -1), cross)]) / (6.0 * area)
+
+
+def body_part(position, heading: float, length: float, width: float, point) -> str:
+    """Which part of a vehicle's body a point on it lies at: front, rear, left or right.
+
+    The body is split along its diagonals, so a point counts as front or rear when it is nearer, in
+    proportion to the body's half-length and half-width, to that end than to a side: the struck
+    corner of a rear bumper is 'rear', the middle of a door is a side. Left and right are the
+    driver's (highway-env's y axis points south, so a positive lateral offset is to the right).
+    """
+    dx, dy = point[0] - position[0], point[1] - position[1]
+    along = dx * math.cos(heading) + dy * math.sin(heading)
+    across = -dx * math.sin(heading) + dy * math.cos(heading)
+    if abs(along) / (length / 2) >= abs(across) / (width / 2):
+        return "front" if along > 0 else "rear"
+    return "right" if across > 0 else "left"

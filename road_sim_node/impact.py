@@ -18,6 +18,8 @@ from highway_env import utils
 from road_sim_node import geometry
 
 CONFLICT_REGIONS = ("junction", "ring")
+LANE_HISTORY = 6
+"""Lanes each vehicle's record keeps, most recent last (a collision carries them)."""
 LANE_CHANGE_S = 1.0
 """highway-env moves ``lane_index`` to the target lane at the midline, usually the moment of impact:
 a change counts as in progress for this long after that switch."""
@@ -34,6 +36,9 @@ class VehicleRecord:
     lane_change_from: tuple | None = None
     """Lane left by the last change to another lane of the same road, and when (s)."""
     lane_change_at_s: float | None = None
+    first_seen_s: float = 0.0
+    lane_history: deque = field(default_factory=lambda: deque(maxlen=LANE_HISTORY))
+    """(lane index, simulated time it became the vehicle's lane), most recent last."""
 
 
 @dataclass
@@ -44,6 +49,7 @@ class Impact:
     ego: dict
     other: dict
     impact: dict
+    layout: dict
 
 
 @dataclass
@@ -90,7 +96,8 @@ class FrameObserver:
             route = getattr(vehicle, "route", None) or []
             origin = geometry.arm(scenario, vehicle.lane_index[0])
             destination = geometry.arm(scenario, route[-1][1]) if route else None
-            record = VehicleRecord(vehicle_id, origin, destination, deque(maxlen=self.track_frames))
+            record = VehicleRecord(vehicle_id, origin, destination, deque(maxlen=self.track_frames),
+                                   first_seen_s=self.time_s)
             self.records[vehicle] = record
             record.track.append(self._state(vehicle))
         return record
@@ -112,6 +119,8 @@ class FrameObserver:
             previous = record.lane_index
             if previous is not None and previous != lane_index and previous[:2] == lane_index[:2]:
                 record.lane_change_from, record.lane_change_at_s = previous, now
+            if previous != lane_index:
+                record.lane_history.append((tuple(lane_index), now if previous is not None else record.first_seen_s))
             record.lane_index = lane_index
             in_zone = geometry.region(scenario, vehicle.lane_index) in CONFLICT_REGIONS
             if in_zone and record.entered_conflict_zone_s is None:
@@ -157,7 +166,8 @@ class FrameObserver:
         other = self._partner(ego)
         if other is None:
             return None
-        return Impact(now, self.party(ego, "ego"), self.party(other, "vehicle"), impact_geometry(ego, other))
+        return Impact(now, self.party(ego, "ego"), self.party(other, "vehicle"), impact_geometry(ego, other),
+                      layout(self.env))
 
     def party(self, vehicle, kind: str) -> dict:
         scenario = self.env.SCENARIO
@@ -202,6 +212,10 @@ class FrameObserver:
             "lane_change_from_lane_index": None if change_from is None else [change_from[0], change_from[1], int(change_from[2])],
             "target_lane_index": None if target is None else [target[0], target[1], int(target[2])],
             "distance_to_conflict_zone_m": self._distance_to_conflict_zone(vehicle, region),
+            "lane_history": [{"lane_index": [lane[0], lane[1], int(lane[2])], "stream": geometry.stream(scenario, lane),
+                              "since_s": float(since)} for lane, since in record.lane_history],
+            "stream": geometry.stream(scenario, lane_index),
+            "joined_stream_s": joined_stream_s(scenario, record.lane_history, lane_index, self.time_s),
             "track": [list(state) for state in record.track],
         }
 
@@ -219,19 +233,72 @@ class FrameObserver:
         return float(remaining)
 
 
+PARALLEL_DEG = 35.0
+"""Below this angle between the headings a contact that is not front-to-rear is a sideswipe."""
+SAME_DIRECTION_DEG = 90.0
+"""A front striking a rear is a rear-end collision while the two travel the same general way."""
+HEAD_ON_DEG = 120.0
+
+
+def contact_parts(ego, other) -> tuple[np.ndarray, str, str]:
+    """The contact point (centre of the bodies' overlap at the impact frame) and the part of each
+    body it lies at (front / rear / left / right): which parts touched, as an accident report
+    records them (AHP: 碰撞部位)."""
+    ego_body = geometry.box_corners(*ego.position, ego.heading, ego.LENGTH, ego.WIDTH)
+    other_body = geometry.box_corners(*other.position, other.heading, other.LENGTH, other.WIDTH)
+    overlap = geometry.convex_overlap(ego_body, other_body)
+    if len(overlap) >= 3:
+        contact = geometry.polygon_centroid(overlap)
+    else:  # flagged by highway-env's own test without a measurable overlap: nearest approach
+        contact = (np.asarray(ego.position, float) + np.asarray(other.position, float)) / 2
+    return (contact,
+            geometry.body_part(ego.position, ego.heading, ego.LENGTH, ego.WIDTH, contact),
+            geometry.body_part(other.position, other.heading, other.LENGTH, other.WIDTH, contact))
+
+
+def layout(env) -> dict:
+    """The carriageway's measured layout that lane positions are read against: for a roundabout,
+    the ring's centre and the radius and width of each ring lane (inner first); None elsewhere."""
+    if env.SCENARIO != "roundabout":
+        return {"ring": None}
+    network = env.road.network
+    lanes = network.graph[geometry.RING_NODES[0]][geometry.RING_NODES[1]]
+    return {"ring": {"centre": [float(v) for v in lanes[0].center],
+                     "lane_radii_m": [float(lane.radius) for lane in lanes],
+                     "lane_width_m": float(lanes[0].width)}}
+
+
+def joined_stream_s(scenario: str, history, lane_index: tuple, now: float) -> float:
+    """Simulated time at which the vehicle joined the stream it is in now (geometry.stream): the
+    earliest lane of the unbroken run of its latest lanes that belong to that stream."""
+    current = geometry.stream(scenario, lane_index)
+    joined = now
+    for lane, since in reversed(history):
+        if geometry.stream(scenario, lane) != current:
+            break
+        joined = since
+    return float(joined)
+
+
 def impact_geometry(ego, other) -> dict:
-    """Who struck whom and how, from the two bodies at the impact frame."""
+    """Who struck whom and how, from the two bodies at the impact frame.
+
+    The form of the collision follows the parts that touched, as in an accident report: a front
+    into a rear while both go the same general way is a rear-end (also when the vehicle ahead had
+    begun to turn), any other contact between nearly parallel bodies is a sideswipe, front to front
+    is head-on (or angle when the paths crossed), and the rest is an angle collision. The striker is the party whose front made the contact.
+    """
     relative_heading = abs(geometry.wrap_degrees(math.degrees(other.heading - ego.heading)))
     ego_sees = geometry.bearing_deg(ego.position, ego.heading, other.position)
     other_sees = geometry.bearing_deg(other.position, other.heading, ego.position)
-    ego_front = abs(ego_sees) < 50
-    other_front = abs(other_sees) < 50
-    if relative_heading < 35 and (ego_front != other_front):
+    contact, ego_part, other_part = contact_parts(ego, other)
+    parts = {ego_part, other_part}
+    if parts == {"front", "rear"} and relative_heading < SAME_DIRECTION_DEG:
         kind = "rear_end"
-    elif relative_heading < 35:
+    elif relative_heading < PARALLEL_DEG:
         kind = "sideswipe"
-    elif relative_heading > 145 and ego_front and other_front:
-        kind = "head_on"
+    elif ego_part == other_part == "front":
+        kind = "head_on" if relative_heading > HEAD_ON_DEG else "angle"
     else:
         kind = "angle"
     if kind == "sideswipe":
@@ -239,21 +306,22 @@ def impact_geometry(ego, other) -> dict:
         ego_lateral = _lateral_speed_towards(ego, other)
         other_lateral = _lateral_speed_towards(other, ego)
         striker = "ego" if ego_lateral > other_lateral + 0.1 else "other" if other_lateral > ego_lateral + 0.1 else "both"
-    elif ego_front and other_front:
+    elif ego_part == other_part == "front":
         striker = "both"
-    elif ego_front:
+    elif ego_part == "front":
         striker = "ego"
-    elif other_front:
+    elif other_part == "front":
         striker = "other"
     else:
         striker = "both"
     offset = other.position - ego.position
     distance = float(np.linalg.norm(offset))
     closing = 0.0 if distance == 0 else float(-np.dot(other.velocity - ego.velocity, offset) / distance)
-    contact = (ego.position + other.position) / 2
     return {
         "type": kind,
         "striker": striker,
+        "ego_part": ego_part,
+        "other_part": other_part,
         "relative_heading_deg": float(relative_heading),
         "ego_bearing_of_other_deg": float(ego_sees),
         "other_bearing_of_ego_deg": float(other_sees),

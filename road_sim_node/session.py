@@ -256,6 +256,8 @@ class SimSession:
             "ego": impact.ego,
             "other": impact.other,
             "impact": impact.impact,
+            "layout": impact.layout,
+            "track_frame_s": 1.0 / float(self.env.config["simulation_frequency"]),
         }
 
     # --- rendering --------------------------------------------------------------------
@@ -265,7 +267,8 @@ class SimSession:
             cfg = self.config
             canvas = road_canvas(cfg.scenario, self.env.road.network, cfg.image_size / cfg.view_m, cfg.view_m)
             trail_frames = cfg.frame_history * self.env.frames_per_step
-            self._renderer = BevRenderer(canvas, cfg.image_size, cfg.view_m, trail_frames)
+            self._renderer = BevRenderer(canvas, cfg.image_size, cfg.view_m, trail_frames,
+                                         float(self.env.config["simulation_frequency"]))
         return self._renderer
 
     def render(self, at_impact: bool = False) -> np.ndarray:

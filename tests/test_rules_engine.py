@@ -2,6 +2,7 @@
 tested in test_kg_store.py and test_rules_scripted.py)."""
 
 import copy
+import math
 import json
 
 import pytest
@@ -142,13 +143,61 @@ def test_both_changing_into_each_others_lane_is_equal(judge):
     assert (verdict.grade, verdict.score, verdict.liability_class, verdict.liability_ratio) == ("equal", 5, "shared", 0.5)
 
 
-def test_sideswipe_striker_counts_as_lane_change_after_the_lane_line(judge):
-    # highway-env already moved the changer's lane_index to the target lane: lane_changing reads false
-    ego = _ring_party(0, "ring", ("ex", "ee", 1), speed_mps=12.0)
-    other = _ring_party(1, "ring", ("ex", "ee", 1), speed_mps=12.0)
-    verdict = judge.judge(collision(ego, other, scenario="roundabout", impact_type="sideswipe", striker="other",
+def _ring_track(radius_from, radius_to, angle_deg=60.0, frames=30, speed=12.0):
+    """A counter-clockwise track (highway-env axes: y south) whose radius goes from ``radius_from`` to
+    ``radius_to`` over its last 15 frames (1 s), ending at ``angle_deg`` on the ring."""
+    track = []
+    for k in range(frames):
+        progress = min(1.0, max(0.0, (k - (frames - 16)) / 15))
+        radius = radius_from + (radius_to - radius_from) * progress
+        angle = math.radians(angle_deg + (frames - 1 - k) * 0.6)  # moving to smaller angles: CCW on screen
+        track.append([radius * math.cos(angle), radius * math.sin(angle), angle - math.pi / 2, speed])
+    return track
+
+
+def _on_track(party_dict, track):
+    party_dict["track"] = track
+    party_dict["position"] = track[-1][:2]
+    party_dict["heading_rad"] = track[-1][2]
+    return party_dict
+
+
+def test_crossing_the_ring_lanes_without_a_flag_is_a_lane_change(judge):
+    # An inner-lane car swings out across the outer lane towards its exit; highway-env sets no flag.
+    crosser = _on_track(_ring_party(1, "ring", ("ex", "ee", 0), speed_mps=12.0), _ring_track(20.0, 23.0))
+    outer = _on_track(_ring_party(0, "ring", ("ex", "ee", 1), speed_mps=12.0), _ring_track(24.0, 24.0, 58.0))
+    verdict = judge.judge(collision(outer, crosser, scenario="roundabout", impact_type="sideswipe", striker="other",
                                     ego_bearing=-80, other_bearing=100, relative_heading=9))
+    assert verdict.decision.scene.id == "SC-O-RING-LANE-CHANGE", verdict.explain()
     assert verdict.grade == "none" and verdict.standards[0] == "R44.p2"
+    facts = verdict.facts["other"]
+    assert facts["crossing_ring_lanes"] is True and facts["lane_change_direction"] == "right"
+    # Circulating in a lane (a few decimetres of drift) crosses nothing.
+    steady = _on_track(_ring_party(1, "ring", ("ex", "ee", 0), speed_mps=12.0), _ring_track(20.0, 20.4))
+    drift = judge.judge(collision(outer, steady, scenario="roundabout", impact_type="sideswipe", striker="other",
+                                  ego_bearing=-80, other_bearing=100, relative_heading=9))
+    assert drift.facts["other"]["crossing_ring_lanes"] is False
+    assert drift.decision.scene.id != "SC-O-RING-LANE-CHANGE"
+
+
+def test_an_entrant_struck_from_behind_at_the_merge_did_not_give_way(judge):
+    # The ego came off the south entry 0.2 s ago, its nearest lane already the ring's outer lane; a car
+    # circulating in that lane all along runs into its rear.
+    ego = _ring_party(0, "ring", ("sx", "se", 1), speed_mps=8.0, stream="ring:1", joined_stream_s=2.8)
+    ego["lane_history"] = [{"lane_index": ["ses", "se", 0], "stream": "in:south", "since_s": 0.5},
+                           {"lane_index": ["sx", "se", 1], "stream": "ring:1", "since_s": 2.8}]
+    other = _ring_party(1, "ring", ("sx", "se", 1), origin="west", destination="east", turn="left",
+                        speed_mps=14.0, stream="ring:1", joined_stream_s=0.0)
+    cut_in = collision(ego, other, scenario="roundabout", impact_type="rear_end", striker="other",
+                       ego_bearing=180.0, other_bearing=0.0, relative_heading=20.0)
+    verdict = judge.judge(cut_in)
+    assert verdict.decision.scene.id == "SC-O-ENTER-VS-CIRCULATING", verdict.explain()
+    assert verdict.grade == "full" and "R51.i2" in verdict.standards
+    assert verdict.facts["collision"]["same_stream"] is False
+    # Joined 2 s before the impact: it had joined the stream; the car behind ran into it.
+    cut_in["ego"]["lane_history"][1]["since_s"] = cut_in["ego"]["joined_stream_s"] = 1.0
+    joined = judge.judge(cut_in)
+    assert joined.decision.scene.id == "SC-O-REAR-END-RING" and joined.grade == "none", joined.explain()
 
 
 def test_unresolved_conflict_falls_back_to_the_general_duty(judge):
@@ -222,4 +271,4 @@ def test_dataset_labeller_entry_points(judge):
     labeller = judge_module.in_memory_judge()
     record = labeller.judge(samples.rear_end()).to_dict()
     assert record["liability_class"] == "primary" and record["scene"] == "SC-X-REAR-END-APPROACH"
-    assert judge_module.KG_VERSION == "1.0.0"
+    assert judge_module.KG_VERSION == "1.1.0"

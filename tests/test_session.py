@@ -71,20 +71,25 @@ def test_bev_frame_is_small_rgb8_with_the_ego_in_green_at_the_centre():
 
 
 def test_reversing_lamps_light_exactly_when_the_rules_read_reversing():
-    assert bev.REVERSING_MPS == facts.REVERSING_MPS
+    assert (bev.REVERSING_MPS, bev.REVERSING_WINDOW_S, bev.REVERSING_MIN_M) == (
+        facts.REVERSING_MPS, facts.REVERSING_WINDOW_S, facts.REVERSING_MIN_M)
     session = SimSession(SimConfig(scenario="intersection", seed=2))
     session.reset(0)
     renderer = session.renderer
     centre = np.array(session.env.vehicle.position)
     lamp = np.array(bev.REVERSING_LAMP, np.uint8)
 
-    def lamp_pixels(speed):
-        # One vehicle heading east (+x) 8 m ahead of the view centre, at ``speed``.
-        track = [(centre[0] + 8.0 - 0.1 * k, centre[1], 0.0, speed) for k in range(4)][::-1]
+    def lamp_pixels(speed, step_m=-0.05):
+        # One vehicle heading east (+x), ending 8 m ahead of the view centre at ``speed``, having
+        # moved ``step_m`` per frame along its heading over the last 20 frames (1.33 s).
+        track = [(centre[0] + 8.0 - step_m * k, centre[1], 0.0, speed) for k in range(20)][::-1]
         frame = renderer.render(centre, [(track, 5.0, 2.0, False)])
         return np.argwhere((frame == lamp).all(axis=2))
 
     assert len(lamp_pixels(0.0)) == 0 and len(lamp_pixels(facts.REVERSING_MPS + 0.01)) == 0
+    # Braked to a stop: the speed dips below zero in the last frame after moving forward: no lamps.
+    assert len(lamp_pixels(facts.REVERSING_MPS - 0.01, step_m=0.3)) == 0
+    # Backwards 0.05 m per frame: 0.75 m over the last second, past REVERSING_MIN_M.
     lit = lamp_pixels(facts.REVERSING_MPS - 0.01)
     assert len(lit) >= 8
     # The lamps are at the rear (west end) of the box: x from 5.5 to 6.5 m ahead of the centre.

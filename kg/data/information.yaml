@@ -42,13 +42,21 @@ items:
 - {id: RAI-moving, fact: moving, scope: party, type: bool, code: F03, source: evidence,
    question: "Was the party moving at the moment of impact (as opposed to standing still)?"}
 - {id: RAI-reversing, fact: reversing, scope: party, type: bool, code: F03, source: evidence,
-   question: "Was the party reversing?"}
+   question: "Was the party reversing?",
+   notion: "RTSL-IR Art. 50: sustained backward motion, i.e. moving backwards at the impact and at least 0.2 m back along its own heading over the last second (a car that has just braked to a stop, whose simulated speed dips below zero in the impact frame, did not reverse); R50 then also asks that its rear made the contact."}
+- {id: RAI-standing, fact: standing, scope: party, type: bool, code: F03, source: evidence,
+   question: "Had the party been standing still (no faster than 0.3 m/s) for at least the last second before the impact?",
+   notion: "RTSL Art. 43 para. 1 (a vehicle ahead that stands, e.g. waiting or wrecked) and RTSL-IR Art. 53: read from the party's track over the last second, not from one frame's speed."}
 - {id: RAI-rolling-back, fact: rolling_back, scope: party, type: bool, code: F34, source: evidence,
    question: "Was the party rolling back (e.g. on a slope) without intending to reverse?"}
 - {id: RAI-checked-behind, fact: checked_behind, scope: party, type: bool, code: F34, source: evidence,
    question: "Did the reversing party check behind and make sure it was safe before reversing?"}
 - {id: RAI-lane-changing, fact: lane_changing, scope: party, type: bool, code: F03, source: evidence,
-   question: "Was the party changing lanes when the collision happened?"}
+   question: "Was the party changing lanes when the collision happened?",
+   notion: "RTSL-IR Art. 44 para. 2: a vehicle moving across into another lane, with or without the simulator's lane-change flag; on a roundabout also a radial crossing of the ring's lanes (crossing_ring_lanes), such as leaving from the inner lane across the outer one."}
+- {id: RAI-crossing-ring-lanes, fact: crossing_ring_lanes, scope: party, type: bool, code: F04, source: evidence,
+   question: "Was the party crossing the ring's lanes, from the lane it was circulating in towards another or towards an exit?",
+   notion: "RTSL-IR Art. 44 para. 2 (lane change) and the reference's roundabout table (exit from the inner lane across the outer lane): its distance from the ring's centre changed by at least 1 m over the last second, starting in a ring lane (the lanes by position, from the collision's layout, not the nearest lane's number)."}
 - {id: RAI-lane-change-direction, fact: lane_change_direction, scope: party, type: enum, code: F03, source: evidence,
    values: [left, right],
    question: "If the party was changing lanes, towards which side?"}
@@ -75,10 +83,14 @@ items:
    question: "Which lane was the party in just before the impact?"}
 - {id: RAI-same-lane, fact: same_lane, scope: collision, type: bool, code: F04, source: evidence,
    question: "Were both parties in the same lane?"}
+- {id: RAI-same-stream, fact: same_stream, scope: collision, type: bool, code: F05, source: evidence,
+   question: "Were both parties travelling in file in one stream before the impact (the same approach, road or ring lane), rather than one merging into the other's path?",
+   notion: "RTSL Art. 43 para. 1 (the same lane): from the same intersection arm, or in the same lane now with the later of the two having joined it at least 1 s before the impact or behind the other; a vehicle that came in less than 1 s before, ahead of or beside the other, merged, and the right of way (RTSL-IR Art. 51 item 2, Art. 52) decides."}
 - {id: RAI-moved-sideways-into-other, fact: moved_sideways_into_other, scope: party, type: bool, code: F08, source: evidence,
    question: "In a sideswipe, was it this party whose side moved across into the other party (and not the other way round)?"}
 - {id: RAI-changing-into-other-lane, fact: changing_into_other_lane, scope: party, type: bool, code: F04, source: evidence,
-   question: "Was the party moving into the lane that the other party was travelling in?"}
+   question: "Was the party moving into the lane that the other party was travelling in?",
+   notion: "RTSL-IR Art. 44 para. 2: the target lane of a flagged lane change is the other's lane, or a radial crossing of the ring's lanes moves towards the ring lane (or the exit's mouth) the other party is in."}
 - {id: RAI-lane-type, fact: lane_type, scope: party, type: enum, code: F04, source: evidence,
    values: [motor, non_motor, bus_only, dedicated, emergency_lane, shoulder, footway],
    question: "What kind of lane or road part was the party using?"}
@@ -90,7 +102,11 @@ items:
    question: "Was the party holding the left (fast) lane at a speed too low for it?"}
 # --- F05 longitudinal order ---------------------------------------------------------------------
 - {id: RAI-is-rear-party, fact: is_rear_party, scope: party, type: bool, code: F05, source: evidence,
-   question: "In a same-direction collision, was this party the one behind?"}
+   question: "Did this party run into the vehicle ahead of it in their stream (a rear-end)?",
+   notion: "RTSL Art. 43 para. 1: in the same stream (same_stream), the other ahead of it, and its front against the other's rear or side, as an accident report records the parts that touched (AHP: collision parts); not a threshold on the angle between the headings, so a follower into a leader that had begun to turn is still the rear party."}
+- {id: RAI-ran-into-standing, fact: ran_into_standing_vehicle, scope: party, type: bool, code: F05, source: evidence,
+   question: "Did this party, moving, run its front into a vehicle standing still in its path outside the junction box?",
+   notion: "RTSL Art. 43 para. 1: a vehicle standing in one's lane (waiting, or the wreck of an earlier collision) is a vehicle ahead, whichever way it faces, not a junction conflict; outside the intersection's box, or in the same ring lane or stream at the roundabout."}
 - {id: RAI-is-front-party, fact: is_front_party, scope: party, type: bool, code: F05, source: evidence,
    question: "In a same-direction collision, was this party the one ahead?"}
 # --- F06 speed -----------------------------------------------------------------------------------
@@ -115,7 +131,8 @@ items:
    question: "What form did the collision take (rear-end, head-on, angle, sideswipe)?"}
 - {id: RAI-impact-side, fact: impact_side, scope: party, type: enum, code: F08, source: evidence,
    values: [front, rear, left, right],
-   question: "Which side of this party was hit (front, rear, left, right)?"}
+   question: "Which part of this party touched the other (front, rear, left, right)?",
+   notion: "AHP collision parts (碰撞部位): the part of its body at the centre of the two bodies' overlap in the impact frame."}
 - {id: RAI-struck-with-front, fact: struck_with_front, scope: party, type: bool, code: F08, source: evidence,
    question: "Did this party's front strike the other party?"}
 - {id: RAI-closing-speed, fact: closing_speed_mps, scope: collision, type: number, unit: m/s, code: F08, source: evidence,
@@ -140,7 +157,8 @@ items:
 - {id: RAI-lane-priority, fact: lane_priority, scope: party, type: number, code: F11, source: evidence,
    question: "Which priority did signage give the party's lane (higher = right of way)?"}
 - {id: RAI-on-priority-road, fact: on_priority_road, scope: party, type: bool, code: F11, source: evidence,
-   question: "Was the party on the priority road of a sign-controlled junction (not facing a give-way or stop sign)?"}
+   question: "Was the party on the priority road of a sign-controlled junction (not facing a give-way or stop sign)?",
+   notion: "RTSL-IR Art. 52 item 1: the road the party travels on by its route (it came from the east-west road), not the lane nearest its centre; a left-turner swinging wide keeps its road's priority."}
 - {id: RAI-junction-control, fact: junction_control, scope: collision, type: enum, code: F11, source: evidence,
    values: [signals, signs, none, police],
    question: "How was the junction controlled: traffic lights, priority signs and markings, nothing, or a police officer?"}
@@ -152,9 +170,11 @@ items:
 - {id: RAI-in-conflict-zone, fact: in_conflict_zone, scope: party, type: bool, code: F13, source: evidence,
    question: "Was the party inside the junction box or on the ring at the impact?"}
 - {id: RAI-in-roundabout, fact: in_roundabout, scope: party, type: bool, code: F13, source: evidence,
-   question: "Was the party already in the roundabout (circulating on the ring or leaving it)?"}
+   question: "Was the party already in the roundabout (circulating on the ring or leaving it)?",
+   notion: "RTSL-IR Art. 51 item 2 (vehicles already in the roundabout): on the ring or its exit and not still entering."}
 - {id: RAI-entering-roundabout, fact: entering_roundabout, scope: party, type: bool, code: F13, source: evidence,
-   question: "Was the party about to enter the roundabout (on its approach or entry)?"}
+   question: "Was the party entering the roundabout (on its approach or entry, or come off the entry without having joined the circulating stream yet)?",
+   notion: "RTSL-IR Art. 51 item 2: on the way in, or on the ring after coming off an entry less than 1 s before the impact, or with its centre still outside the ring's lanes within the last second; the nearest lane turning to a ring lane does not end the duty to give way."}
 - {id: RAI-leaving-roundabout, fact: leaving_roundabout, scope: party, type: bool, code: F13, source: evidence,
    question: "Was the party leaving the roundabout (on the ring exit or the exit road)?"}
 # --- F14 / F15 signalling and markings -------------------------------------------------------------

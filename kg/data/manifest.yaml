@@ -1,6 +1,6 @@
 # The TRKG data set. Bump trkg_version when the content changes; the loaded graph records it.
 schema: road/trkg-manifest
-trkg_version: "1.0.0"
+trkg_version: "1.1.0"
 files:
   regulations: regulations.yaml
   information: information.yaml

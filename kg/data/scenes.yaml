@@ -39,15 +39,15 @@ items:
   description: Same-lane rear-end collision on an approach lane, for example behind a vehicle that stopped to yield. Stopping to yield is lawful; the rear vehicle did not keep a safe distance.
   sim: intersection
   rank: 80
-  identify: {all: [{eq: [collision.scenario, intersection]}, {eq: [collision.impact_type, rear_end]}, {any: [{eq: [collision.same_lane, true]}, {eq: [collision.approach_relation, same]}]}, {eq: [self.is_rear_party, true]}, {eq: [self.region, approach]}]}
+  identify: {all: [{eq: [collision.scenario, intersection]}, {eq: [self.is_rear_party, true]}, {eq: [self.region, approach]}]}
   applies: [L43.p1, R50, L42.p1]
 - id: SC-X-REAR-END-INSIDE
   name: Inside the intersection - rear-end collision on a shared path
   tag: FOLLOW
-  description: Rear-end collision inside the junction box between vehicles from the same arm or on the same junction lane.
+  description: Inside the junction box, a vehicle runs into the one ahead of it in their stream, e.g. a follower into a leader from the same arm that had begun its turn (the parts that touched and the shared approach decide, not the angle between them).
   sim: intersection
   rank: 80
-  identify: {all: [{eq: [collision.scenario, intersection]}, {eq: [collision.impact_type, rear_end]}, {any: [{eq: [collision.same_lane, true]}, {eq: [collision.approach_relation, same]}]}, {eq: [self.is_rear_party, true]}, {eq: [self.region, junction]}]}
+  identify: {all: [{eq: [collision.scenario, intersection]}, {eq: [self.is_rear_party, true]}, {eq: [self.region, junction]}]}
   applies: [L43.p1, R50, R46.i2, L42.p1]
 - id: SC-X-REAR-END-EXIT
   name: Intersection exit - rear-end collision in the same lane
@@ -55,7 +55,15 @@ items:
   description: Same-lane rear-end collision on an exit lane after the junction.
   sim: intersection
   rank: 80
-  identify: {all: [{eq: [collision.scenario, intersection]}, {eq: [collision.impact_type, rear_end]}, {any: [{eq: [collision.same_lane, true]}, {eq: [collision.approach_relation, same]}]}, {eq: [self.is_rear_party, true]}, {eq: [self.region, exit]}]}
+  identify: {all: [{eq: [collision.scenario, intersection]}, {eq: [self.is_rear_party, true]}, {eq: [self.region, exit]}]}
+  applies: [L43.p1, R50, L42.p1]
+- id: SC-X-STANDING-VEHICLE-AHEAD
+  name: Intersection road - running into a vehicle standing in the lane
+  tag: FOLLOW
+  description: On an approach or exit road, a moving vehicle runs its front into a vehicle standing still in its path (waiting, or the wreck of an earlier collision, whichever way it faces). A standing vehicle in one's lane is a vehicle ahead, not a junction conflict.
+  sim: intersection
+  rank: 85
+  identify: {all: [{eq: [collision.scenario, intersection]}, {eq: [self.ran_into_standing_vehicle, true]}]}
   applies: [L43.p1, R50, L42.p1]
 - id: SC-X-LANE-CHANGE
   name: Intersection - lane change into an occupied lane
@@ -63,7 +71,7 @@ items:
   description: One party changes lanes into the lane of the other near the junction (only with lateral actions enabled).
   sim: intersection
   rank: 90
-  identify: {all: [{eq: [collision.scenario, intersection]}, {any: [{all: [{eq: [self.lane_changing, true]}, {eq: [self.changing_into_other_lane, true]}]}, {all: [{eq: [collision.impact_type, sideswipe]}, {eq: [self.moved_sideways_into_other, true]}]}]}]}
+  identify: {all: [{eq: [collision.scenario, intersection]}, {eq: [self.lane_changing, true]}, {eq: [self.changing_into_other_lane, true]}]}
   applies: [R44.p2, R57.i1, R57.i2, L42.p1]
 - id: SC-X-OTHER-CONFLICT
   name: Intersection - conflict no specific rule decides
@@ -77,34 +85,34 @@ items:
 - id: SC-O-ENTER-VS-CIRCULATING
   name: Roundabout - entering vehicle against vehicle circulating on the ring
   tag: RBT-IN
-  description: A vehicle about to enter the roundabout (on its approach or entry) collides with a vehicle already circulating on the ring. The entering vehicle yields to vehicles already in the roundabout.
+  description: A vehicle entering the roundabout (on its approach or entry, or come off the entry and not yet joined the circulating stream) collides with a vehicle already circulating on the ring, also when the circulating one strikes it from behind at the merge. The entering vehicle yields to vehicles already in the roundabout; one that cuts in so late that the circulating vehicle cannot stop has not given way.
   sim: roundabout
-  rank: 60
-  identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [self.entering_roundabout, true]}, {eq: [other.region, ring]}]}
-  applies: [R51.i2, L42.p1]
+  rank: 85
+  identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [self.entering_roundabout, true]}, {eq: [other.in_roundabout, true]}, {eq: [other.region, ring]}]}
+  applies: [R51.i2, R44.p2, L42.p1]
 - id: SC-O-ENTER-VS-LEAVING
   name: Roundabout - entering vehicle against vehicle leaving the ring
   tag: RBT-IN
   description: A vehicle about to enter the roundabout collides with a vehicle on its way out of the ring. A leaving vehicle is still in the roundabout, so the entering vehicle yields.
   sim: roundabout
-  rank: 60
-  identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [self.entering_roundabout, true]}, {eq: [other.region, ring_exit]}]}
-  applies: [R51.i2, L42.p1]
+  rank: 85
+  identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [self.entering_roundabout, true]}, {eq: [other.in_roundabout, true]}, {eq: [other.region, ring_exit]}]}
+  applies: [R51.i2, R44.p2, L42.p1]
 - id: SC-O-RING-LANE-CHANGE
   name: Roundabout ring - lane change into an occupied ring lane
   tag: RBT-RING
-  description: On the two-lane ring, one party changes from the inner to the outer lane or back into the lane the other occupies. If both change into each other's lane at once, both breached the duty.
+  description: On the two-lane ring, one party moves across into the lane the other occupies - from the inner to the outer lane or back, or from the inner lane across the outer one to leave at its exit - with or without the simulator's lane-change flag (a radial crossing of the ring's lanes). If both move into each other's lane at once, both breached the duty; an entering vehicle still owes the circulating one the right of way.
   sim: roundabout
   rank: 90
-  identify: {all: [{eq: [collision.scenario, roundabout]}, {any: [{all: [{eq: [self.lane_changing, true]}, {eq: [self.changing_into_other_lane, true]}]}, {all: [{eq: [collision.impact_type, sideswipe]}, {eq: [self.moved_sideways_into_other, true]}]}]}]}
-  applies: [R44.p2, R57.i1, R57.i2, L42.p1]
+  identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [self.lane_changing, true]}, {eq: [self.changing_into_other_lane, true]}]}
+  applies: [R44.p2, R51.i2, R57.i1, R57.i2, L42.p1]
 - id: SC-O-REAR-END-RING
   name: Roundabout ring - rear-end collision in the same ring lane
   tag: FOLLOW
   description: Rear-end collision between vehicles circulating in the same ring lane.
   sim: roundabout
   rank: 80
-  identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [collision.impact_type, rear_end]}, {eq: [collision.same_lane, true]}, {eq: [self.is_rear_party, true]}, {eq: [self.region, ring]}]}
+  identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [self.is_rear_party, true]}, {eq: [self.region, ring]}]}
   applies: [L43.p1, R50, L42.p1]
 - id: SC-O-REAR-END-ENTRY
   name: Roundabout approach - rear-end collision on the way in
@@ -112,7 +120,7 @@ items:
   description: Rear-end collision on the approach or entry of the roundabout, for example behind a vehicle that stopped to give way to the ring.
   sim: roundabout
   rank: 80
-  identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [collision.impact_type, rear_end]}, {any: [{eq: [collision.same_lane, true]}, {eq: [collision.approach_relation, same]}]}, {eq: [self.is_rear_party, true]}, {in: [self.region, [approach, entry]]}]}
+  identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [self.is_rear_party, true]}, {in: [self.region, [approach, entry]]}]}
   applies: [L43.p1, R50, L42.p1]
 - id: SC-O-REAR-END-EXIT
   name: Roundabout exit - rear-end collision on the way out
@@ -120,8 +128,16 @@ items:
   description: Rear-end collision on the ring exit or the exit road.
   sim: roundabout
   rank: 80
-  identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [collision.impact_type, rear_end]}, {any: [{eq: [collision.same_lane, true]}, {eq: [collision.same_destination, true]}]}, {eq: [self.is_rear_party, true]}, {in: [self.region, [ring_exit, exit]]}]}
+  identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [self.is_rear_party, true]}, {in: [self.region, [ring_exit, exit]]}]}
   applies: [L43.p1, R50, L42.p1]
+- id: SC-O-STANDING-VEHICLE-AHEAD
+  name: Roundabout - running into a vehicle standing in the lane
+  tag: FOLLOW
+  description: A moving vehicle runs its front into a vehicle standing still in its ring lane or on its way in or out (waiting, or the wreck of an earlier collision, whichever way it faces). A standing vehicle in one's lane is a vehicle ahead.
+  sim: roundabout
+  rank: 84
+  identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [self.ran_into_standing_vehicle, true]}]}
+  applies: [L43.p1, R50, R51.i2, L42.p1]
 - id: SC-O-OTHER-CONFLICT
   name: Roundabout - conflict no specific rule decides
   tag: RBT-RING

@@ -161,12 +161,12 @@ items:
 - id: L43.p1
   name: The rear vehicle keeps a distance that allows an emergency stop
   term_zh: 保持安全距离
-  duty: In the same lane, the following vehicle keeps enough distance from the vehicle ahead to stop in an emergency. A rear-end collision shows that it did not, unless the vehicle ahead reversed or rolled back into it.
+  duty: In the same lane, the following vehicle keeps enough distance from the vehicle ahead to stop in an emergency. A rear-end collision shows that it did not, unless the vehicle ahead reversed or rolled back into it. A vehicle standing in one's lane (waiting, or the wreck of an earlier collision) is a vehicle ahead.
   at_fault: the rear vehicle in a rear-end collision
   role: right_of_way
   cites: [{article: RTSL-43, paragraph: 1, sentence: 1}]
-  requires: [RAI-is-rear-party, RAI-reversing, RAI-same-lane, RAI-impact-side, RAI-gap]
-  condition: {all: [{eq: [self.is_rear_party, true]}, {ne: [other.reversing, true]}]}
+  requires: [RAI-is-rear-party, RAI-ran-into-standing, RAI-same-stream, RAI-standing, RAI-reversing, RAI-same-lane, RAI-impact-side, RAI-gap]
+  condition: {all: [{any: [{eq: [self.is_rear_party, true]}, {eq: [self.ran_into_standing_vehicle, true]}]}, {not: {all: [{eq: [other.reversing, true]}, {eq: [other.impact_side, rear]}]}}]}
 - id: L43.i1
   name: No overtaking a vehicle that is turning left, making a U-turn or overtaking
   term_zh: 不得超车（前车左转、掉头、超车）
@@ -501,8 +501,8 @@ items:
   at_fault: the lane changer
   role: right_of_way
   cites: [{article: IR-44, paragraph: 2}]
-  requires: [RAI-lane-changing, RAI-changing-into-other-lane, RAI-moved-sideways-into-other, RAI-impact-type, RAI-lane-id, RAI-impact-side, RAI-lane-change-direction]
-  condition: {any: [{all: [{eq: [self.lane_changing, true]}, {eq: [self.changing_into_other_lane, true]}]}, {all: [{eq: [collision.impact_type, sideswipe]}, {eq: [self.moved_sideways_into_other, true]}]}]}
+  requires: [RAI-lane-changing, RAI-changing-into-other-lane, RAI-crossing-ring-lanes, RAI-impact-type, RAI-lane-id, RAI-impact-side, RAI-lane-change-direction]
+  condition: {all: [{eq: [self.lane_changing, true]}, {eq: [self.changing_into_other_lane, true]}]}
 - id: R57.i1
   name: Signal left in good time (left turn, lane change left, overtaking, moving off, U-turn)
   term_zh: 提前开启左转向灯
@@ -619,8 +619,8 @@ items:
   at_fault: the reversing vehicle (full)
   role: right_of_way
   cites: [{article: IR-50, paragraph: 1}]
-  requires: [RAI-reversing, RAI-rolling-back, RAI-checked-behind]
-  condition: {any: [{eq: [self.reversing, true]}, {eq: [self.rolling_back, true]}]}
+  requires: [RAI-reversing, RAI-rolling-back, RAI-checked-behind, RAI-impact-side]
+  condition: {all: [{any: [{eq: [self.reversing, true]}, {eq: [self.rolling_back, true]}]}, {eq: [self.impact_side, rear]}]}
 # ================================== pedestrians =================================================
 - id: L47.p1
   name: Slow down at pedestrian crossings and stop for pedestrians on them

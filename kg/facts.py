@@ -355,8 +355,10 @@ def _same_stream(payload: dict):
     if ego["stream"] != other["stream"]:
         return False
     time_s = float(payload["time_s"])
-    later = max((ego, other), key=lambda party: party["joined_stream_s"])
-    if time_s - float(later["joined_stream_s"]) >= JOIN_S:
+    joined = {id(party): -math.inf if party["joined_stream_s"] is None else float(party["joined_stream_s"])
+              for party in (ego, other)}
+    later = max((ego, other), key=lambda party: joined[id(party)])
+    if time_s - joined[id(later)] >= JOIN_S:
         return True
     view = PartyView(payload, "ego" if later is ego else "other", later, other if later is ego else ego)
     return _ahead_of(view)  # the later joiner came in behind the other

@@ -19,7 +19,7 @@ def party(vid: int = 1, *, kind: str = "vehicle", origin: str | None = "south", 
           speed_mps: float = 8.0, speed_limit_mps: float | None = 10.0, position=(0.0, 0.0),
           heading_rad: float | None = None, lane_changing: bool = False, target_lane_index=None,
           entered_conflict_zone_s: float | None = 1.0, acceleration_mps2: float = 0.0, stream: str | None = None,
-          joined_stream_s: float = 0.0) -> dict:
+          joined_stream_s: float | None = None) -> dict:
     heading = HEADING[TRAVEL_FROM.get(origin or "south", "north")] if heading_rad is None else heading_rad
     in_zone = region in ("junction", "ring")
     stream = stream or f"{region}:{lane_index[0]}->{lane_index[1]}"
@@ -35,7 +35,7 @@ def party(vid: int = 1, *, kind: str = "vehicle", origin: str | None = "south", 
         "target_lane_index": list(target_lane_index) if target_lane_index is not None else list(lane_index),
         "distance_to_conflict_zone_m": 0.0 if in_zone else 10.0,
         "track": [[position[0], position[1], heading, speed_mps]],
-        "lane_history": [{"lane_index": list(lane_index), "stream": stream, "since_s": joined_stream_s}],
+        "lane_history": [{"lane_index": list(lane_index), "stream": stream, "since_s": joined_stream_s or 0.0}],
         "stream": stream, "joined_stream_s": joined_stream_s,
     }
 

@@ -268,15 +268,19 @@ def layout(env) -> dict:
                      "lane_width_m": float(lanes[0].width)}}
 
 
-def joined_stream_s(scenario: str, history, lane_index: tuple, now: float) -> float:
+def joined_stream_s(scenario: str, history, lane_index: tuple, now: float) -> float | None:
     """Simulated time at which the vehicle joined the stream it is in now (geometry.stream): the
-    earliest lane of the unbroken run of its latest lanes that belong to that stream."""
+    earliest lane of the unbroken run of its latest lanes that belong to that stream. None when it
+    has been in that stream since it was first seen (placed there at the start, or spawned there):
+    it was in the stream before anything else was observed, it did not join it in front of anyone."""
     current = geometry.stream(scenario, lane_index)
-    joined = now
-    for lane, since in reversed(history):
+    joined: float | None = now
+    for position, (lane, since) in enumerate(reversed(history)):
         if geometry.stream(scenario, lane) != current:
-            break
+            return float(joined)
         joined = since
+        if position == len(history) - 1 and len(history) < LANE_HISTORY:
+            return None  # the run reaches the first lane it was seen in
     return float(joined)
 
 

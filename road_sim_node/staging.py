@@ -13,6 +13,7 @@ one payload as JSON.
 from __future__ import annotations
 
 import json
+import math
 import sys
 from dataclasses import dataclass
 from typing import Callable, Iterable
@@ -41,9 +42,17 @@ class Partner:
     offsets: Iterable[float]
     """Longitudinal start positions to try along ``lane_index`` [m]."""
     behaviour: str = "idm"
-    """idm: highway-env's IDM driver; constant: no driver at all, holds speed and heading."""
+    """idm: highway-env's IDM driver; constant: no driver at all, holds speed and heading (a negative
+    speed reverses); brake: no driver, brakes at ``deceleration`` from the start and, like every
+    highway-env vehicle, does not stop braking at zero speed."""
     lane_changes: bool = False
     """Whether an IDM partner may change lanes (MOBIL)."""
+    deceleration: float = 6.0
+    """brake: the deceleration [m/s2]."""
+    facing: float = 0.0
+    """Heading relative to its lane [rad] (pi: a wreck standing the wrong way round)."""
+    seen_on: tuple | None = None
+    """Lane the simulator's record first sees it on (where it came from), if not ``lane_index``."""
 
 
 def clear_traffic(session: SimSession) -> None:
@@ -78,20 +87,28 @@ def place_ego(session: SimSession, lane_index: tuple | None, longitudinal: float
 
 def add_partner(session: SimSession, partner: Partner, longitudinal: float):
     env = session.env
-    if partner.behaviour == "constant":
+    if partner.behaviour in ("constant", "brake"):
         vehicle = Vehicle(env.road, [0.0, 0.0], 0.0, partner.speed)
         # intersection-v0 prunes vehicles by their route; a driverless one keeps its lane as route.
         vehicle.route = [tuple(partner.lane_index)]
+        if partner.behaviour == "brake":
+            vehicle.action = {"steering": 0.0, "acceleration": -abs(partner.deceleration)}
     elif partner.behaviour == "idm":
         vehicle = utils.class_from_path(env.config["other_vehicles_type"])(env.road, [0.0, 0.0], 0.0, partner.speed)
         vehicle.target_speed = partner.speed
         vehicle.enable_lane_change = partner.lane_changes
     else:
-        raise StagingError(f"behaviour={partner.behaviour!r}: expected idm or constant")
+        raise StagingError(f"behaviour={partner.behaviour!r}: expected idm, constant or brake")
     place(vehicle, env.road, tuple(partner.lane_index), longitudinal, partner.speed)
+    vehicle.heading += partner.facing
     if partner.destination is not None and hasattr(vehicle, "plan_route_to"):
         vehicle.plan_route_to(partner.destination)
     env.road.vehicles.append(vehicle)
+    if partner.seen_on is not None:
+        # The simulator's record keeps where a vehicle came from: let it first see this one there.
+        lane_index, vehicle.lane_index = vehicle.lane_index, tuple(partner.seen_on)
+        session.env.observer._record(vehicle)
+        vehicle.lane_index = lane_index
     return vehicle
 
 
@@ -217,6 +234,59 @@ def rear_ended_while_stopped(seed: int = 7) -> dict:
                  lambda p: p["impact"]["type"] == "rear_end", actions=lambda step: "SLOWER", seed=seed)
 
 
+def follower_into_leader_braking_to_a_stop(seed: int = 7) -> dict:
+    """The ego follows a vehicle on its approach that brakes hard to a stop; the ego runs into it
+    the moment it stops, when highway-env's unclamped speed has just dipped below zero."""
+    return stage(_intersection("straight"), _ego_on_south_approach(60.0, 9.0),
+                 Partner(("o0", "ir0", 0), "o2", 9.0, _offsets(71.0, 73.0, 0.05), behaviour="brake"),
+                 lambda p: p["impact"]["type"] == "rear_end" and -0.45 < p["other"]["speed_mps"] < -0.1, seed=seed)
+
+
+def reversing_vehicle_into_standing_ego(seed: int = 7) -> dict:
+    """A vehicle ahead of the standing ego on its approach reverses into it (RTSL-IR Art. 50)."""
+    return stage(_intersection("straight"), _ego_on_south_approach(75.0, 0.0),
+                 Partner(("o0", "ir0", 0), "o2", -1.5, _offsets(84.0, 90.0, 0.5), behaviour="constant"),
+                 lambda p: p["impact"]["type"] == "rear_end" and p["other"]["speed_mps"] < 0,
+                 actions=lambda step: "SLOWER", seed=seed)
+
+
+def ego_into_wreck_standing_in_its_lane(seed: int = 7) -> dict:
+    """A wreck from the east road stands in the ego's approach lane facing the wrong way (pushed
+    there by an earlier collision); the ego runs into it."""
+    return stage(_intersection("straight"), _ego_on_south_approach(60.0, 9.0),
+                 Partner(("o0", "ir0", 0), None, 0.0, _offsets(75.0, 90.0, 5.0), behaviour="constant",
+                         facing=math.pi, seen_on=("o3", "ir3", 0)),
+                 lambda p: p["other"]["origin"] == "east" and p["ego"]["region"] == "approach", seed=seed)
+
+
+def ego_major_left_turn_vs_minor_straight(seed: int = 7) -> dict:
+    """The ego comes from the east (priority road) and turns left across a vehicle from the south
+    (minor road) going straight, which does not give way."""
+    config = SimConfig(scenario="intersection", ego_origin="east", ego_turn="left", density=0.2)
+    return stage(config, lambda session: place_ego(session, None, 80.0, 9.0),
+                 Partner(("o0", "ir0", 0), "o2", 9.0, _offsets(70, 100)),
+                 lambda p: p["other"]["origin"] == "south" and p["other"]["turn"] == "straight",
+                 seed=seed, prepare=_no_regulation)
+
+
+def ego_crawling_right_turn_struck_by_same_arm_follower(seed: int = 7) -> dict:
+    """The ego crawls through its right turn from the south; a vehicle from the same arm going
+    straight runs into it from behind."""
+    return stage(_intersection("right"), lambda session: place_ego(session, ("ir0", "il3", 0), 5.0, 0.7),
+                 Partner(("o0", "ir0", 0), "o2", 9.0, _offsets(60.0, 90.0, 2.0), behaviour="constant"),
+                 lambda p: p["other"]["origin"] == "south" and p["impact"]["striker"] == "other",
+                 actions=lambda step: "SLOWER", seed=seed)
+
+
+def opposite_right_turner_cuts_in_ahead_of_ego(seed: int = 7) -> dict:
+    """The ego turns left into the west exit; the north's right-turner cuts into the exit just
+    ahead of it (less than a second before) and the ego runs into its rear."""
+    return stage(_intersection("left"), _ego_on_south_approach(80.0, 9.0),
+                 Partner(("o2", "ir2", 0), "o1", 6.0, _offsets(90.0, 93.0, 0.5)),
+                 lambda p: p["other"]["turn"] == "right" and p["impact"]["type"] == "rear_end"
+                 and p["impact"]["striker"] == "ego" and p["time_s"] - p["other"]["joined_stream_s"] < 1.0, seed=seed)
+
+
 # --- roundabout-v0 --------------------------------------------------------------------------------
 def _roundabout() -> SimConfig:
     return SimConfig(scenario="roundabout", ego_exit="north", density=1.0)
@@ -234,6 +304,40 @@ def circulating_vs_entering(seed: int = 7) -> dict:
     return stage(_roundabout(), lambda s: place_ego(s, ("se", "ex", 1), 2.0, 8.0, "nxs"),
                  Partner(("eer", "ees", 0), "wxr", 8.0, _offsets(104, 127, 2.0)),
                  lambda p: p["ego"]["region"] == "ring" and p["other"]["region"] in ("approach", "entry"), seed=seed)
+
+
+def entrant_cuts_in_ahead_of_circulating(seed: int = 7) -> dict:
+    """The ego comes off the south entry just ahead of a vehicle circulating in the outer lane,
+    which runs into it at the merge (its nearest lane has just turned to the ring's)."""
+    return stage(_roundabout(), lambda s: place_ego(s, ("ses", "se", 0), 0.0, 8.0, "nxs"),
+                 Partner(("we", "sx", 1), "exr", 12.0, _offsets(0.0, 3.0, 0.25)),
+                 lambda p: p["ego"]["region"] == "ring" and p["impact"]["striker"] == "other"
+                 and p["time_s"] - p["ego"]["joined_stream_s"] < 1.0, seed=seed)
+
+
+def circulating_ego_into_entrant_cutting_in(seed: int = 7) -> dict:
+    """The ego circulates in the outer lane; a vehicle comes off the east entry just ahead of it
+    and the ego runs into it at the merge."""
+    return stage(_roundabout(), lambda s: place_ego(s, ("se", "ex", 1), 0.0, 16.0, "nxs"),
+                 Partner(("ees", "ee", 0), "wxr", 8.0, _offsets(0, 20, 1.0)),
+                 lambda p: p["other"]["region"] == "ring" and p["impact"]["striker"] == "ego",
+                 actions=lambda step: "FASTER", seed=seed)
+
+
+def ego_exits_from_inner_lane_across_outer_lane(seed: int = 7) -> dict:
+    """The ego leaves at the north exit from the inner lane, crossing the outer lane (highway-env
+    sets no lane-change flag) into a vehicle circulating there."""
+    return stage(_roundabout(), lambda s: place_ego(s, ("ex", "ee", 0), 10.0, 8.0, "nxs"),
+                 Partner(("ex", "ee", 1), "wxr", 8.0, _offsets(0, 20, 1.0)),
+                 lambda p: p["other"]["region"] == "ring" and not p["ego"]["lane_changing"], seed=seed)
+
+
+def other_exits_from_inner_lane_across_ego(seed: int = 7) -> dict:
+    """A vehicle leaves at the north exit from the inner lane, crossing the outer lane into the ego
+    circulating there."""
+    return stage(_roundabout(), lambda s: place_ego(s, ("ex", "ee", 1), 10.0, 8.0, "wxs"),
+                 Partner(("ex", "ee", 0), "nxr", 8.0, _offsets(0, 20, 1.0)),
+                 lambda p: p["ego"]["region"] == "ring" and not p["other"]["lane_changing"], seed=seed)
 
 
 def ring_lane_change_into_occupied_lane(seed: int = 7) -> dict:

@@ -366,9 +366,11 @@ def _same_stream(payload: dict):
 
 @party_fact("is_rear_party")
 def _is_rear(view: PartyView):
-    """F05/F08: this party ran into the vehicle ahead of it in their stream, its front into the
-    other's rear or side (a rear-end, also when the vehicle ahead had begun to turn)."""
-    return (view.impact[_part_key(view.role)] == "front" and view.impact[_part_key(_other_role(view.role))] != "front"
+    """F05/F08: this party ran into the vehicle ahead of it in their stream (a rear-end, also when
+    the vehicle ahead had begun to turn): the other was ahead of it, this one behind the other, and
+    the parts that touched were not this one's rear nor the other's front (a follower passing a
+    turning leader strikes its rear corner with its own front corner, which can lie on its side)."""
+    return (view.impact[_part_key(view.role)] != "rear" and view.impact[_part_key(_other_role(view.role))] != "front"
             and _ahead_of(view) and _same_stream(view.payload) is True)
 
 

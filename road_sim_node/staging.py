@@ -12,6 +12,7 @@ one payload as JSON.
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
 import sys
@@ -234,6 +235,13 @@ def rear_ended_while_stopped(seed: int = 7) -> dict:
                  lambda p: p["impact"]["type"] == "rear_end", actions=lambda step: "SLOWER", seed=seed)
 
 
+def rear_end_on_exit_road(seed: int = 7) -> dict:
+    """Past the junction, the ego runs into a slow vehicle ahead of it on the north exit road."""
+    return stage(_intersection("straight"), lambda session: place_ego(session, ("il2", "o2", 0), 5.0, 9.0),
+                 Partner(("il2", "o2", 0), None, 2.0, _offsets(15.0, 30.0, 3.0), behaviour="constant"),
+                 lambda p: p["ego"]["region"] == "exit", actions=lambda step: "FASTER", seed=seed)
+
+
 def follower_into_leader_braking_to_a_stop(seed: int = 7) -> dict:
     """The ego follows a vehicle on its approach that brakes hard to a stop; the ego runs into it
     the moment it stops, when highway-env's unclamped speed has just dipped below zero."""
@@ -340,6 +348,27 @@ def other_exits_from_inner_lane_across_ego(seed: int = 7) -> dict:
                  lambda p: p["ego"]["region"] == "ring" and not p["other"]["lane_changing"], seed=seed)
 
 
+def rear_end_on_roundabout_approach(seed: int = 7) -> dict:
+    """On the way in, the ego runs into a slow vehicle ahead of it on the south approach."""
+    return stage(_roundabout(), lambda s: place_ego(s, ("ser", "ses", 0), 60.0, 16.0, "nxs"),
+                 Partner(("ser", "ses", 0), "nxr", 2.0, _offsets(75.0, 95.0, 4.0), behaviour="constant"),
+                 lambda p: p["ego"]["region"] == "approach", actions=lambda step: "FASTER", seed=seed)
+
+
+def rear_end_on_roundabout_exit(seed: int = 7) -> dict:
+    """On the way out, the ego runs into a slow vehicle ahead of it on the north exit road."""
+    return stage(_roundabout(), lambda s: place_ego(s, ("nxs", "nxr", 0), 0.0, 16.0, "nxr"),
+                 Partner(("nxs", "nxr", 0), None, 2.0, _offsets(15.0, 35.0, 4.0), behaviour="constant"),
+                 lambda p: p["ego"]["region"] == "exit", actions=lambda step: "FASTER", seed=seed)
+
+
+def ego_into_wreck_on_ring(seed: int = 7) -> dict:
+    """A wreck stands in the ring's outer lane, turned across it; the ego circulating there runs into it."""
+    return stage(_roundabout(), lambda s: place_ego(s, ("se", "ex", 1), 0.0, 8.0, "nxs"),
+                 Partner(("se", "ex", 1), None, 0.0, _offsets(20.0, 36.0, 3.0), behaviour="constant", facing=1.0),
+                 lambda p: p["other"]["region"] == "ring", seed=seed)
+
+
 def ring_lane_change_into_occupied_lane(seed: int = 7) -> dict:
     """Ego on the outer ring lane moves into the inner lane, where a vehicle drives beside it."""
     return stage(_roundabout(), lambda s: place_ego(s, ("se", "ex", 1), 2.0, 8.0, "nxs"),
@@ -356,7 +385,7 @@ def rear_end_on_ring(seed: int = 7) -> dict:
 
 
 RECIPES = {name: fn for name, fn in globals().items()
-           if callable(fn) and getattr(fn, "__module__", "") == __name__ and fn.__doc__
+           if inspect.isfunction(fn) and fn.__module__ == __name__ and fn.__doc__
            and name not in ("stage", "clear_traffic", "place", "place_ego", "add_partner", "run_until_crash")
            and not name.startswith("_")}
 

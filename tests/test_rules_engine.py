@@ -272,3 +272,57 @@ def test_dataset_labeller_entry_points(judge):
     record = labeller.judge(samples.rear_end()).to_dict()
     assert record["liability_class"] == "primary" and record["scene"] == "SC-X-REAR-END-APPROACH"
     assert judge_module.KG_VERSION == "1.1.0"
+
+
+def _straight_track(start, heading, steps_m, speed_last):
+    """A track along ``heading`` from ``start``, one frame per step of ``steps_m`` metres."""
+    x, y = start
+    track = [[x, y, heading, 0.0]]
+    for step in steps_m:
+        x, y = x + step * math.cos(heading), y + step * math.sin(heading)
+        track.append([x, y, heading, step * 15])
+    track[-1][3] = speed_last
+    return track
+
+
+def test_reversing_is_sustained_backward_motion_not_a_braking_speed_below_zero(judge):
+    from kg.facts import extract
+
+    north = -math.pi / 2
+    braking = samples.rear_end(ego_behind=True)
+    # The front vehicle moved 3 m forward over its last second and reads -0.2 m/s in the impact frame.
+    braking["other"]["track"] = _straight_track((2.0, 23.0), north, [0.2] * 15, -0.2)
+    braking["other"]["speed_mps"] = -0.2
+    assert extract(braking).other["reversing"] is False
+    verdict = judge.judge(braking)
+    assert verdict.grade == "full" and "L43.p1" in verdict.standards, verdict.explain()
+    # The same vehicle backing up for a second (0.75 m) into the one behind reverses (IR 50).
+    backing = samples.rear_end(ego_behind=True)
+    backing["other"]["track"] = _straight_track((2.0, 19.25), north, [-0.05] * 15, -0.75)
+    backing["other"]["speed_mps"] = -0.75
+    assert extract(backing).other["reversing"] is True
+    verdict = judge.judge(backing)
+    assert verdict.grade == "none" and "R50" in verdict.standards, verdict.explain()
+
+
+def test_priority_comes_from_the_road_of_the_route_not_the_nearest_lane(judge):
+    payload = samples.minor_vs_major()
+    # The east-road vehicle swings wide: its nearest lane is a north-south one (priority 1).
+    payload["other"]["lane_priority"] = 1
+    verdict = judge.judge(payload)
+    assert verdict.facts["other"]["on_priority_road"] is True
+    assert verdict.grade == "full" and "R52.i1" in verdict.standards, verdict.explain()
+
+
+def test_a_wreck_standing_in_the_lane_is_a_vehicle_ahead_whichever_way_it_faces(judge):
+    payload = samples.rear_end(ego_behind=True)
+    wreck = payload["other"]
+    wreck["origin"], wreck["heading_rad"] = "east", math.pi / 2  # came from the east road, facing south
+    wreck["track"] = [[2.0, 20.0, math.pi / 2, 0.0]] * 20
+    payload["impact"].update({"other_part": "front", "type": "head_on", "other_bearing_of_ego_deg": 0.0})
+    verdict = judge.judge(payload)
+    assert verdict.facts["ego"]["ran_into_standing_vehicle"] is True
+    assert verdict.decision.scene.id == "SC-X-STANDING-VEHICLE-AHEAD" and verdict.grade == "full", verdict.explain()
+    # Standing for less than a second is not yet standing (a vehicle that has only just stopped).
+    wreck["track"] = [[2.0, 20.0, math.pi / 2, 0.0]] * 5
+    assert judge.judge(payload).facts["other"]["standing"] is False

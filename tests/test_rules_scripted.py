@@ -72,6 +72,14 @@ CASES = {
         "SC-O-RING-LANE-CHANGE", "none", {"R44.p2"}, {"RTSL-IR Art. 44 para. 2"}),
     "rear_end_on_ring": (
         "SC-O-REAR-END-RING", "full", {"L43.p1"}, {"RTSL Art. 43 sentence 1"}),
+    "rear_end_on_exit_road": (
+        "SC-X-REAR-END-EXIT", "full", {"L43.p1"}, {"RTSL Art. 43 sentence 1"}),
+    "rear_end_on_roundabout_approach": (
+        "SC-O-REAR-END-ENTRY", "full", {"L43.p1"}, {"RTSL Art. 43 sentence 1"}),
+    "rear_end_on_roundabout_exit": (
+        "SC-O-REAR-END-EXIT", "full", {"L43.p1"}, {"RTSL Art. 43 sentence 1"}),
+    "ego_into_wreck_on_ring": (
+        "SC-O-STANDING-VEHICLE-AHEAD", "full", {"L43.p1"}, {"RTSL Art. 43 sentence 1"}),
 }
 CLASS = {"full": ("primary", 1.0), "primary": ("primary", 1.0), "equal": ("shared", 0.5),
          "secondary": ("secondary", 0.0), "none": ("secondary", 0.0)}
@@ -123,6 +131,10 @@ def test_scripted_collisions_are_deterministic(payloads):
     again = {"schema": "road/collision", "version": 1, **staging.RECIPES["minor_straight_vs_major_straight"]()}
     first = _payload(payloads, "minor_straight_vs_major_straight")
     assert again["ego"]["track"] == first["ego"]["track"] and again["impact"] == first["impact"]
+
+
+def test_every_recipe_has_an_expected_verdict():
+    assert set(staging.RECIPES) == set(CASES)
 
 
 def test_bolt_and_in_memory_judges_agree_on_every_scripted_collision(judge, payloads):

@@ -72,11 +72,12 @@ class TrainConfig:
 
 
 DEFAULT_FACT_HEADS = (
-    "collision.impact_type", "collision.approach_relation", "collision.same_lane",
+    "collision.impact_type", "collision.approach_relation", "collision.same_stream",
     "ego.region", "other.region", "ego.turn", "other.turn", "ego.on_priority_road", "other.on_priority_road",
     "ego.entering_roundabout", "other.entering_roundabout", "ego.in_roundabout", "other.in_roundabout",
     "ego.is_rear_party", "other.is_rear_party", "ego.lane_changing", "other.lane_changing",
-    "ego.moved_sideways_into_other", "other.moved_sideways_into_other", "ego.entered_conflict_zone_first",
+    "ego.changing_into_other_lane", "other.changing_into_other_lane", "ego.ran_into_standing_vehicle",
+    "other.ran_into_standing_vehicle", "ego.standing", "other.standing",
     "ego.impact_side", "other.impact_side", "ego.reversing", "other.reversing",
 )
 """The facts the deciding standards read (kg/data/standards.yaml) that a frame can show: where each

@@ -10,6 +10,7 @@ import pytest
 
 from road_judge_node import dataset
 from road_judge_node.dataset import CLASSES, DatasetConfig, DatasetError
+from road_sim_node.frame_style import BEV_STYLE
 
 REPO = Path(__file__).resolve().parents[1]
 COLLISIONS = 4
@@ -172,7 +173,7 @@ def test_resume_of_frames_in_an_older_bev_style_is_refused(tmp_path):
     manifest = json.loads((out / dataset.MANIFEST).read_text())
     del manifest["config"]["bev_style"]  # as written before styles were recorded
     (out / dataset.MANIFEST).write_text(json.dumps(manifest))
-    with pytest.raises(DatasetError, match="frames are BEV style 1, this simulator draws style 2; generate into a new"):
+    with pytest.raises(DatasetError, match=f"frames are BEV style 1, this simulator draws style {BEV_STYLE}; generate into a new"):
         dataset.generate(small_config(collisions=2), out, progress=False)
 
 

@@ -221,3 +221,34 @@ def test_label_preserving_turns_map_the_drawn_map_onto_itself(scenario):
     if scenario == "intersection":
         give_way = mismatch(1)
         assert give_way > mismatch(2), "a quarter turn must move the give-way lines"
+
+
+def test_contact_parts_follow_the_bodies_overlap():
+    from road_sim_node import geometry
+
+    # Two 5 x 2 m bodies heading east (+x): the follower's front 0.4 m into the leader's rear.
+    follower = geometry.box_corners(0.0, 0.0, 0.0, 5.0, 2.0)
+    leader = geometry.box_corners(4.6, 0.0, 0.0, 5.0, 2.0)
+    overlap = geometry.convex_overlap(follower, leader)
+    assert len(overlap) >= 3
+    contact = geometry.polygon_centroid(overlap)
+    assert contact == pytest.approx([2.3, 0.0], abs=1e-6)
+    assert geometry.body_part((0.0, 0.0), 0.0, 5.0, 2.0, contact) == "front"
+    assert geometry.body_part((4.6, 0.0), 0.0, 5.0, 2.0, contact) == "rear"
+    # A point on the middle of the right door (highway-env's y axis points south: +y is the right).
+    assert geometry.body_part((0.0, 0.0), 0.0, 5.0, 2.0, (0.5, 0.9)) == "right"
+    assert len(geometry.convex_overlap(follower, geometry.box_corners(10.0, 0.0, 0.0, 5.0, 2.0))) == 0
+
+
+def test_collision_parties_carry_their_lanes_stream_and_join_time():
+    from road_sim_node import staging
+
+    payload = staging.entrant_cuts_in_ahead_of_circulating()
+    ego, other = payload["ego"], payload["other"]
+    # The ego came off the south entry onto the ring less than a second before the impact.
+    assert [entry["stream"] for entry in ego["lane_history"]][-2:] == ["in:south", "ring:1"]
+    assert ego["stream"] == "ring:1" and payload["time_s"] - ego["joined_stream_s"] < 1.0
+    # The circulating car has been in its ring lane since it was first seen: no join time.
+    assert other["stream"] == "ring:1" and other["joined_stream_s"] is None
+    assert payload["layout"]["ring"]["lane_radii_m"] == [20.0, 24.0]
+    assert payload["impact"]["other_part"] == "front" and payload["track_frame_s"] == pytest.approx(1 / 15)

@@ -194,6 +194,21 @@ def _reversing(view: PartyView):
             and backward_m(view, view.me, REVERSING_WINDOW_S) >= REVERSING_MIN_M)
 
 
+def forward_m(view: PartyView, party: dict, seconds: float) -> float:
+    return -backward_m(view, party, seconds)
+
+
+@party_fact("reversed_into_other")
+def _reversed_into_other(view: PartyView):
+    """RTSL-IR Art. 50: this party reversed into the other: it was reversing, its rear made the
+    contact, and over the last REVERSING_WINDOW_S it moved back more than the other moved forward
+    into it (had it stood still, the other would not have reached it); a follower that runs into a
+    leader creeping back a few decimetres caused that collision itself."""
+    if not _reversing(view) or view.impact[_part_key(view.role)] != "rear":
+        return False
+    return backward_m(view, view.me, REVERSING_WINDOW_S) > max(0.0, forward_m(view, view.them, REVERSING_WINDOW_S))
+
+
 @party_fact("standing")
 def _standing(view: PartyView):
     frames = int(round(STANDING_S / float(view.payload["track_frame_s"]))) + 1
@@ -229,6 +244,20 @@ def ring_lane_at(ring: dict, radius: float) -> int:
         if abs(radius - centre) <= half:
             return lane
     return len(radii) if radius > radii[-1] else -1
+
+
+def occupied_ring_lane(ring: dict, party: dict) -> int | None:
+    """The ring lane a party's body occupies: the lane its centre is in, or the outer lane while its
+    centre is within half its width beyond the outer lane's edge (leaving by an exit, its body still
+    takes the outer lane); None outside the ring's lanes."""
+    radius = _radius(ring, *party["position"])
+    lane = ring_lane_at(ring, radius)
+    if 0 <= lane < len(ring["lane_radii_m"]):
+        return lane
+    outer_edge = ring["lane_radii_m"][-1] + ring["lane_width_m"] / 2
+    if lane == len(ring["lane_radii_m"]) and radius <= outer_edge + float(party["width_m"]) / 2:
+        return len(ring["lane_radii_m"]) - 1
+    return None
 
 
 def ring_crossing(view: PartyView, party: dict) -> tuple[int, float] | None:
@@ -276,11 +305,9 @@ def _changing_into_other_lane(view: PartyView):
     if crossing is not None:
         ring = _ring(view)
         was, moved = crossing
-        theirs = ring_lane_at(ring, _radius(ring, *view.them["position"]))
-        if theirs == len(ring["lane_radii_m"]) and view.them["region"] not in ("ring", "ring_exit"):
-            return False  # beyond the outer lane on an entry: an entrant, not a lane anyone moves into
-        # Towards the ring lane the other party is in (or the exit it is leaving by, beyond the outer lane).
-        return theirs >= 0 and theirs != was and (theirs > was) == (moved > 0)
+        theirs = occupied_ring_lane(ring, view.them)
+        # Towards the ring lane the other party occupies.
+        return theirs is not None and theirs != was and (theirs > was) == (moved > 0)
     target = view.me["target_lane_index"]
     if not view.me["lane_changing"] or target is None:
         return False
@@ -338,30 +365,69 @@ def _ring_run_start(party: dict) -> float | None:
     return None
 
 
+def _outer_ring_stream(payload: dict) -> str | None:
+    ring = payload["layout"]["ring"]
+    return None if ring is None else f"ring:{len(ring['lane_radii_m']) - 1}"
+
+
+def _continues(payload: dict, earlier: str, later: str) -> bool:
+    """Whether a vehicle going from stream ``earlier`` to ``later`` stayed in one stream: the same
+    one, or leaving a roundabout from its outer lane onto an exit (it crosses no lane; leaving
+    from an inner lane crosses the outer one, and coming off an entry merges into the ring)."""
+    return earlier == later or (later.startswith("out:") and earlier == _outer_ring_stream(payload))
+
+
+def _joined_s(payload: dict, party: dict) -> float:
+    """When the party joined the stream it is in (-inf: in it since it was first seen)."""
+    history = party["lane_history"]
+    if party["joined_stream_s"] is None and all(entry["stream"] == party["stream"] for entry in history):
+        return -math.inf
+    joined, stream = float(payload["time_s"]), party["stream"]
+    for entry in reversed(history):
+        if not _continues(payload, entry["stream"], stream):
+            break
+        joined, stream = float(entry["since_s"]), entry["stream"]
+    return joined
+
+
+def _shares_stream(payload: dict, a: dict, b: dict) -> bool:
+    if a["stream"] == b["stream"]:
+        return True
+    # One still in the ring's outer lane, the other just left it by an exit from that lane.
+    for front, rear in ((a, b), (b, a)):
+        came_from = [entry["stream"] for entry in front["lane_history"][:-1]]
+        if front["stream"].startswith("out:") and came_from and came_from[-1] == rear["stream"] \
+                and _continues(payload, rear["stream"], front["stream"]):
+            return True
+    return False
+
+
 @collision_fact("same_stream")
 def _same_stream(payload: dict):
     """Both parties travelled in one stream, in file, before the impact (F04/F05): the one behind
     had the one ahead in front of it, so a collision between them is one of following.
 
-    Intersection: from the same arm (its single-lane approach), or in the same road now with the
-    later of the two having joined it at least JOIN_S before the impact or behind the other.
-    Roundabout: in the same lane now (entry, ring lane or exit) on the same terms. A later joiner
-    that came in less than JOIN_S before, ahead of or beside the other, merged into its path: that
-    collision is decided by the right of way, not by following distance.
+    Intersection: from the same arm (its single-lane approach). Otherwise in the same stream now
+    (the same road, ring lane or exit; leaving from the ring's outer lane continues its stream),
+    with the one ahead having been in it at least JOIN_S before the impact. One that came in less
+    than JOIN_S before, ahead of or beside the other, merged into its path: that collision is decided
+    by the right of way, not by following distance.
     """
     ego, other = payload["ego"], payload["other"]
     if payload["scenario"] == "intersection" and ego["origin"] is not None and ego["origin"] == other["origin"]:
         return True
-    if ego["stream"] != other["stream"]:
+    if not _shares_stream(payload, ego, other):
         return False
     time_s = float(payload["time_s"])
-    joined = {id(party): -math.inf if party["joined_stream_s"] is None else float(party["joined_stream_s"])
-              for party in (ego, other)}
-    later = max((ego, other), key=lambda party: joined[id(party)])
-    if time_s - joined[id(later)] >= JOIN_S:
-        return True
-    view = PartyView(payload, "ego" if later is ego else "other", later, other if later is ego else ego)
-    return _ahead_of(view)  # the later joiner came in behind the other
+    ego_view = PartyView(payload, "ego", ego, other)
+    other_view = PartyView(payload, "other", other, ego)
+    if _ahead_of(ego_view):
+        ahead = [other]
+    elif _ahead_of(other_view):
+        ahead = [ego]
+    else:  # side by side: both must have been in the stream
+        ahead = [ego, other]
+    return all(time_s - _joined_s(payload, party) >= JOIN_S for party in ahead)
 
 
 @party_fact("is_rear_party")
@@ -547,8 +613,8 @@ def _in_roundabout(view: PartyView):
 def _entering(view: PartyView):
     """Entering the roundabout (RTSL-IR Art. 51 item 2): on the way in, or come off an entry onto
     the ring without having joined the circulating stream yet, i.e. less than JOIN_S on the ring,
-    or its centre still outside the ring's lanes within the last JOIN_S (an entry's mouth): the
-    nearest lane turning to a ring lane does not end the duty to give way."""
+    or still coming in with its centre outside the ring's lanes within the last JOIN_S (an entry's
+    mouth): the nearest lane turning to a ring lane does not end the duty to give way."""
     if view.scenario != "roundabout":
         return False
     if view.me["region"] in ("approach", "entry"):
@@ -562,8 +628,10 @@ def _entering(view: PartyView):
         return True
     ring = _ring(view)
     frames = int(round(JOIN_S / float(view.payload["track_frame_s"]))) + 1
+    recent = view.me["track"][-frames:]
     outer = len(ring["lane_radii_m"])
-    return any(ring_lane_at(ring, _radius(ring, x, y)) >= outer for x, y, _, _ in view.me["track"][-frames:])
+    coming_in = _radius(ring, *recent[-1][:2]) < _radius(ring, *recent[0][:2])  # not on its way out
+    return coming_in and any(ring_lane_at(ring, _radius(ring, x, y)) >= outer for x, y, _, _ in recent)
 
 
 @party_fact("leaving_roundabout")

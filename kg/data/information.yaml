@@ -44,6 +44,9 @@ items:
 - {id: RAI-reversing, fact: reversing, scope: party, type: bool, code: F03, source: evidence,
    question: "Was the party reversing?",
    notion: "RTSL-IR Art. 50: sustained backward motion, i.e. moving backwards at the impact and at least 0.2 m back along its own heading over the last second (a car that has just braked to a stop, whose simulated speed dips below zero in the impact frame, did not reverse); R50 then also asks that its rear made the contact."}
+- {id: RAI-reversed-into-other, fact: reversed_into_other, scope: party, type: bool, code: F34, source: evidence,
+   question: "Did the party reverse into the other, i.e. did its backward motion, not the other's forward motion, bring them together?",
+   notion: "RTSL-IR Art. 50 (a vehicle that reverses into another is at fault): reversing, its rear making the contact, and over the last second it moved back further than the other moved forward into it; a follower that runs into a leader creeping back a few decimetres caused the collision itself (RTSL Art. 43 para. 1)."}
 - {id: RAI-standing, fact: standing, scope: party, type: bool, code: F03, source: evidence,
    question: "Had the party been standing still (no faster than 0.3 m/s) for at least the last second before the impact?",
    notion: "RTSL Art. 43 para. 1 (a vehicle ahead that stands, e.g. waiting or wrecked) and RTSL-IR Art. 53: read from the party's track over the last second, not from one frame's speed."}

@@ -57,6 +57,14 @@ items:
   rank: 80
   identify: {all: [{eq: [collision.scenario, intersection]}, {eq: [self.is_rear_party, true]}, {eq: [self.region, exit]}]}
   applies: [L43.p1, R50, L42.p1]
+- id: SC-X-REVERSING-INTO-VEHICLE
+  name: Intersection - a vehicle reverses into another
+  tag: REV
+  description: A vehicle reverses (or rolls back) into another, wherever they are - on an approach, in the junction after stopping to let another pass, or on an exit. Whoever had the right of way, the reversing vehicle caused the collision.
+  sim: intersection
+  rank: 95
+  identify: {all: [{eq: [collision.scenario, intersection]}, {eq: [self.reversed_into_other, true]}]}
+  applies: [R50, L42.p1]
 - id: SC-X-STANDING-VEHICLE-AHEAD
   name: Intersection road - running into a vehicle standing in the lane
   tag: FOLLOW
@@ -130,6 +138,14 @@ items:
   rank: 80
   identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [self.is_rear_party, true]}, {in: [self.region, [ring_exit, exit]]}]}
   applies: [L43.p1, R50, L42.p1]
+- id: SC-O-REVERSING-INTO-VEHICLE
+  name: Roundabout - a vehicle reverses into another
+  tag: REV
+  description: A vehicle reverses (or rolls back) into another on the ring or its ways in and out. The reversing vehicle caused the collision.
+  sim: roundabout
+  rank: 95
+  identify: {all: [{eq: [collision.scenario, roundabout]}, {eq: [self.reversed_into_other, true]}]}
+  applies: [R50, L42.p1]
 - id: SC-O-STANDING-VEHICLE-AHEAD
   name: Roundabout - running into a vehicle standing in the lane
   tag: FOLLOW

@@ -165,8 +165,8 @@ items:
   at_fault: the rear vehicle in a rear-end collision
   role: right_of_way
   cites: [{article: RTSL-43, paragraph: 1, sentence: 1}]
-  requires: [RAI-is-rear-party, RAI-ran-into-standing, RAI-same-stream, RAI-standing, RAI-reversing, RAI-same-lane, RAI-impact-side, RAI-gap]
-  condition: {all: [{any: [{eq: [self.is_rear_party, true]}, {eq: [self.ran_into_standing_vehicle, true]}]}, {not: {all: [{eq: [other.reversing, true]}, {eq: [other.impact_side, rear]}]}}]}
+  requires: [RAI-is-rear-party, RAI-ran-into-standing, RAI-same-stream, RAI-standing, RAI-reversing, RAI-reversed-into-other, RAI-same-lane, RAI-impact-side, RAI-gap]
+  condition: {all: [{any: [{eq: [self.is_rear_party, true]}, {eq: [self.ran_into_standing_vehicle, true]}]}, {ne: [other.reversed_into_other, true]}]}
 - id: L43.i1
   name: No overtaking a vehicle that is turning left, making a U-turn or overtaking
   term_zh: 不得超车（前车左转、掉头、超车）
@@ -619,8 +619,8 @@ items:
   at_fault: the reversing vehicle (full)
   role: right_of_way
   cites: [{article: IR-50, paragraph: 1}]
-  requires: [RAI-reversing, RAI-rolling-back, RAI-checked-behind, RAI-impact-side]
-  condition: {all: [{any: [{eq: [self.reversing, true]}, {eq: [self.rolling_back, true]}]}, {eq: [self.impact_side, rear]}]}
+  requires: [RAI-reversing, RAI-reversed-into-other, RAI-rolling-back, RAI-checked-behind, RAI-impact-side]
+  condition: {any: [{eq: [self.reversed_into_other, true]}, {all: [{eq: [self.rolling_back, true]}, {eq: [self.impact_side, rear]}]}]}
 # ================================== pedestrians =================================================
 - id: L47.p1
   name: Slow down at pedestrian crossings and stop for pedestrians on them

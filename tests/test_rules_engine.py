@@ -303,6 +303,15 @@ def test_reversing_is_sustained_backward_motion_not_a_braking_speed_below_zero(j
     assert extract(backing).other["reversing"] is True
     verdict = judge.judge(backing)
     assert verdict.grade == "none" and "R50" in verdict.standards, verdict.explain()
+    assert verdict.decision.scene.id == "SC-X-REVERSING-INTO-VEHICLE"
+    # A follower closing at 6 m/s on a leader creeping back 0.75 m: its own motion caused the collision.
+    creeping = copy.deepcopy(backing)
+    creeping["ego"]["track"] = _straight_track((2.0, 31.0), north, [0.4] * 15, 6.0)
+    creeping["ego"]["speed_mps"] = 6.0
+    facts = extract(creeping)
+    assert facts.other["reversing"] is True and facts.other["reversed_into_other"] is False
+    verdict = judge.judge(creeping)
+    assert verdict.grade == "full" and "L43.p1" in verdict.standards, verdict.explain()
 
 
 def test_priority_comes_from_the_road_of_the_route_not_the_nearest_lane(judge):

@@ -48,7 +48,7 @@ CASES = {
     "follower_into_leader_braking_to_a_stop": (
         "SC-X-REAR-END-APPROACH", "full", {"L43.p1"}, {"RTSL Art. 43 sentence 1"}),
     "reversing_vehicle_into_standing_ego": (
-        "SC-X-REAR-END-APPROACH", "none", {"R50"}, {"RTSL-IR Art. 50"}),
+        "SC-X-REVERSING-INTO-VEHICLE", "none", {"R50"}, {"RTSL-IR Art. 50"}),
     # A wreck of the east road standing in the ego's lane facing the wrong way is a vehicle ahead.
     "ego_into_wreck_standing_in_its_lane": (
         "SC-X-STANDING-VEHICLE-AHEAD", "full", {"L43.p1"}, {"RTSL Art. 43 sentence 1"}),

@@ -53,8 +53,10 @@ ROUNDABOUT_EXITS = ("east", "north", "west")
 INTERSECTION_LEAD_FRACTION = 0.3
 """Default share of intersection episodes drawn with a leader (SimConfig.ego_lead: a crawling
 right-turner from the ego's arm inside the junction ahead of it; egos turning right get none): the
-source of same-arm conflicts inside the junction, which the rules share equally and stock traffic
-almost never produces (17 of 6000 collisions without it)."""
+source of same-arm conflicts inside the junction, which stock traffic almost never produces (17 of
+6000 collisions without it). Since TRKG 1.1.0 the rules read them as the law does (the follower ran
+into the vehicle ahead in their stream, RTSL Art. 43), no longer as equal shares; they keep the
+ego's own-arm conflicts, met at every angle of the leader's turn, in the mix."""
 MANIFEST = "manifest.json"
 EPISODES = "episodes.jsonl"
 IMAGES = "images"
@@ -694,7 +696,7 @@ def register(subparsers) -> None:
     gen.add_argument("--lead-fraction", type=float, default=None,
                      help=f"intersection: share of episodes drawn with a leader, a crawling right-turner from the "
                           f"ego's arm inside the junction ahead of it (egos turning right get none), the source "
-                          f"of equally shared same-arm conflicts (default "
+                          f"of same-arm conflicts inside the junction (default "
                           f"{INTERSECTION_LEAD_FRACTION} at the intersection, 0 elsewhere; 0 reproduces datasets made "
                           f"before leaders)")
     gen.add_argument("--quiet", action="store_true", help="no progress bar")

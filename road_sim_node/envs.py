@@ -115,10 +115,9 @@ class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
         """Put a crawling right-turner just inside the junction ahead of an ego going straight or left.
 
         Why: in stock traffic two moving vehicles from the same arm almost never meet inside the
-        junction, so the conflicts the rules share equally (both moving, their paths parting, no
-        rule deciding) are too rare to learn (17 in 6000 collisions). A right-turner swings out of
-        the ego's path sharply enough for such a side-on impact; met earlier it is an ordinary
-        rear-end, met later the ego passes, so the other cases stay in the mix. An ego turning
+        junction (17 in 6000 collisions), so the judge would never see the ego run into a leader
+        of its own stream that has begun to turn (the follower's fault, RTSL Art. 43, whatever the
+        angle between them). Met earlier it is an ordinary rear-end, met later the ego passes. An ego turning
         right shares the leader's path: it gets no leader. Like any vehicle there, the leader may
         stop to give way and then drive off at the lane's speed; the rules read its state as it is.
         """

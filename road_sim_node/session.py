@@ -41,7 +41,7 @@ class SimConfig:
     """Intersection: left | straight | right | random (drawn per episode)."""
     ego_lead: bool = False
     """Intersection: start a crawling right-turner from the ego's arm inside the junction ahead of it
-    (only when the ego goes straight or left): same-arm conflicts the rules share equally."""
+    (only when the ego goes straight or left): same-arm conflicts inside the junction."""
     ego_exit: str = "north"
     """Roundabout: exit the ego is routed to (east | north | west)."""
     density: float = 1.0

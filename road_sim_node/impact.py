@@ -238,6 +238,7 @@ PARALLEL_DEG = 35.0
 SAME_DIRECTION_DEG = 90.0
 """A front striking a rear is a rear-end collision while the two travel the same general way."""
 HEAD_ON_DEG = 120.0
+"""Front to front is head-on above this angle between the headings, an angle collision below."""
 
 
 def contact_parts(ego, other) -> tuple[np.ndarray, str, str]:
@@ -290,7 +291,8 @@ def impact_geometry(ego, other) -> dict:
     The form of the collision follows the parts that touched, as in an accident report: a front
     into a rear while both go the same general way is a rear-end (also when the vehicle ahead had
     begun to turn), any other contact between nearly parallel bodies is a sideswipe, front to front
-    is head-on (or angle when the paths crossed), and the rest is an angle collision. The striker is the party whose front made the contact.
+    is head-on (or angle when the paths crossed), and the rest is an angle collision. The striker
+    is the party whose front made the contact.
     """
     relative_heading = abs(geometry.wrap_degrees(math.degrees(other.heading - ego.heading)))
     ego_sees = geometry.bearing_deg(ego.position, ego.heading, other.position)

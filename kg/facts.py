@@ -84,6 +84,11 @@ class PartyView:
         key = "other_bearing_of_ego_deg" if self.role == "ego" else "ego_bearing_of_other_deg"
         return float(self.impact[key])
 
+    @property
+    def theirs(self) -> "PartyView":
+        """The same collision seen from the other party."""
+        return PartyView(self.payload, "other" if self.role == "ego" else "ego", self.them, self.me)
+
 
 PARTY_EXTRACTORS: dict[str, Callable[[PartyView], Any]] = {}
 COLLISION_EXTRACTORS: dict[str, Callable[[dict], Any]] = {}
@@ -174,11 +179,20 @@ def _moving(view: PartyView):
     return abs(float(view.me["speed_mps"])) > MOVING_MPS
 
 
+def _frames(view: PartyView, seconds: float) -> int:
+    """Track frames in ``seconds``."""
+    return int(round(seconds / float(view.payload["track_frame_s"])))
+
+
 def _state_ago(view: PartyView, party: dict, seconds: float) -> list:
     """The party's track state ``seconds`` before the impact (its oldest one if the track is shorter)."""
     track = party["track"]
-    frames = int(round(seconds / float(view.payload["track_frame_s"])))
-    return track[max(0, len(track) - 1 - frames)]
+    return track[max(0, len(track) - 1 - _frames(view, seconds))]
+
+
+def _recent(view: PartyView, party: dict, seconds: float) -> list:
+    """The party's track states of the last ``seconds`` (both ends included; fewer if it is shorter)."""
+    return party["track"][-(_frames(view, seconds) + 1):]
 
 
 def backward_m(view: PartyView, party: dict, seconds: float) -> float:
@@ -211,9 +225,8 @@ def _reversed_into_other(view: PartyView):
 
 @party_fact("standing")
 def _standing(view: PartyView):
-    frames = int(round(STANDING_S / float(view.payload["track_frame_s"]))) + 1
-    recent = view.me["track"][-frames:]
-    return len(recent) == frames and all(abs(state[3]) <= MOVING_MPS for state in recent)
+    recent = _recent(view, view.me, STANDING_S)
+    return len(recent) == _frames(view, STANDING_S) + 1 and all(abs(state[3]) <= MOVING_MPS for state in recent)
 
 
 @party_fact("rolling_back")
@@ -420,10 +433,9 @@ def _same_stream(payload: dict):
         return False
     time_s = float(payload["time_s"])
     ego_view = PartyView(payload, "ego", ego, other)
-    other_view = PartyView(payload, "other", other, ego)
     if _ahead_of(ego_view):
         ahead = [other]
-    elif _ahead_of(other_view):
+    elif _ahead_of(ego_view.theirs):
         ahead = [ego]
     else:  # side by side: both must have been in the stream
         ahead = [ego, other]
@@ -436,17 +448,13 @@ def _is_rear(view: PartyView):
     the vehicle ahead had begun to turn): the other was ahead of it, this one behind the other, and
     the parts that touched were not this one's rear nor the other's front (a follower passing a
     turning leader strikes its rear corner with its own front corner, which can lie on its side)."""
-    return (view.impact[_part_key(view.role)] != "rear" and view.impact[_part_key(_other_role(view.role))] != "front"
+    return (view.impact[_part_key(view.role)] != "rear" and view.impact[_part_key(view.theirs.role)] != "front"
             and _ahead_of(view) and _same_stream(view.payload) is True)
 
 
 @party_fact("is_front_party")
 def _is_front(view: PartyView):
-    return _is_rear(PartyView(view.payload, _other_role(view.role), view.them, view.me))
-
-
-def _other_role(role: str) -> str:
-    return "other" if role == "ego" else "ego"
+    return _is_rear(view.theirs)
 
 
 def _part_key(role: str) -> str:
@@ -461,13 +469,13 @@ def _ran_into_standing(view: PartyView):
     roundabout not into a vehicle standing at an entry's mouth (it is still entering)."""
     if view.impact[_part_key(view.role)] != "front" or not _moving(view):
         return False
-    if not _standing(PartyView(view.payload, _other_role(view.role), view.them, view.me)):
+    if not _standing(view.theirs):
         return False
     if view.scenario == "intersection":
         return view.me["region"] in ("approach", "exit") and view.them["region"] in ("approach", "exit")
     # Roundabout: anywhere on the ring or the ways in and out, except a vehicle standing at an entry's
     # mouth, which has not entered: the circulating traffic there still has the right of way.
-    return not _entering(PartyView(view.payload, _other_role(view.role), view.them, view.me))
+    return not _entering(view.theirs)
 
 
 # --- F06 / F07 speed and gap ----------------------------------------------------------------------
@@ -627,8 +635,7 @@ def _entering(view: PartyView):
     if float(view.payload["time_s"]) - came_on < JOIN_S:
         return True
     ring = _ring(view)
-    frames = int(round(JOIN_S / float(view.payload["track_frame_s"]))) + 1
-    recent = view.me["track"][-frames:]
+    recent = _recent(view, view.me, JOIN_S)
     outer = len(ring["lane_radii_m"])
     coming_in = _radius(ring, *recent[-1][:2]) < _radius(ring, *recent[0][:2])  # not on its way out
     return coming_in and any(ring_lane_at(ring, _radius(ring, x, y)) >= outer for x, y, _, _ in recent)

@@ -17,6 +17,14 @@ def _train_args(parser) -> None:
                         help="road: crash penalty scaled by the judge's liability ratio; baseline: uniform")
     parser.add_argument("--total-steps", type=int, default=defaults.total_steps, help=f"(default {defaults.total_steps})")
     parser.add_argument("--seed", type=int, default=defaults.seed)
+    parser.add_argument("--seed-pool", type=int, default=defaults.seed_pool,
+                        help="train on a fixed pool of this many simulator seeds (Table 3: 2000); 0: a fresh seed per "
+                             f"episode (default {defaults.seed_pool})")
+    parser.add_argument("--seed-pool-start", type=int, default=defaults.seed_pool_start,
+                        help=f"first seed of the pool (Table 3: 5; default {defaults.seed_pool_start})")
+    parser.add_argument("--policy-net", choices=["attention", "mlp"], default=defaults.policy_net,
+                        help="attention: ego-attention over the vehicles' rows; mlp: an MLP on the flat table "
+                             f"(default {defaults.policy_net})")
     parser.add_argument("--sims", type=int, default=defaults.sims, help="simulator processes feeding the learner (default 2)")
     parser.add_argument("--backend", choices=["auto", "vit", "rules"], default=defaults.backend,
                         help="judge backend (auto: the ViT when ros_ws/models has its checkpoint, else the rules)")
@@ -40,6 +48,29 @@ def cmd_train(args) -> int:
     return 0
 
 
+def _labelled_run(text: str) -> tuple[str, Path]:
+    import argparse
+
+    label, sep, run = text.partition("=")
+    if not sep or not label or not run:
+        raise argparse.ArgumentTypeError(f"expected LABEL=RUN_DIR, got {text!r}")
+    return label, Path(run)
+
+
+def cmd_curves(args) -> int:
+    from road_policy_node.curves import plot_learning_curves
+
+    runs = dict(args.run)
+    missing = [str(run) for run in runs.values() if not (run / "episodes.csv").is_file()]
+    if missing:
+        print(f"road policy curves: no episodes.csv in {', '.join(missing)} (a road policy train --out directory)",
+              file=sys.stderr)
+        return 2
+    path = plot_learning_curves(runs, args.out, args.title or "learning curves", window=args.window)
+    print(f"learning curves written to {path}")
+    return 0
+
+
 def cmd_evaluate(args) -> int:
     from road_policy_node.evaluate import evaluate, print_result
 
@@ -54,11 +85,11 @@ def cmd_evaluate(args) -> int:
 
 
 def cmd_experiment(args) -> int:
-    from road_policy_node.experiment import run_experiment
+    from road_policy_node.experiment import ExperimentConfig, run_experiment
 
-    table = run_experiment(args.scenario, args.seeds, args.steps, args.out, parallel=args.parallel,
-                           episodes=args.episodes, sims=args.sims, core=args.core, backend=args.backend,
-                           n_steps=args.n_steps)
+    names = {f.name for f in fields(ExperimentConfig)}
+    config = ExperimentConfig(**{k: v for k, v in vars(args).items() if k in names})
+    table = run_experiment(config, args.out)
     print(table.read_text())
     print(f"table: {table}  csv: {table.with_suffix('.csv')}  plot: {table.parent / 'convergence.png'}")
     if args.ship:
@@ -79,6 +110,16 @@ def register(subparsers) -> None:
                                          "--checkpoint-every steps and resumes from --out after an interruption.")
     _train_args(train)
     train.set_defaults(func=cmd_train)
+    curves = verbs.add_parser("curves", help="success and crash rate along training, several runs on one figure",
+                              description="Reads each run directory's episodes.csv (written by road policy train, "
+                                          "also while it runs) and plots rolling success and crash rates against "
+                                          "training steps, e.g. --run mlp=runs/a --run attention=runs/b.")
+    curves.add_argument("--run", type=_labelled_run, action="append", required=True, metavar="LABEL=RUN_DIR",
+                        help="a labelled run directory (repeat for each run)")
+    curves.add_argument("--out", type=Path, required=True, help="PNG file to write")
+    curves.add_argument("--window", type=int, default=100, help="episodes per rolling window (default 100)")
+    curves.add_argument("--title", default="", help="figure title")
+    curves.set_defaults(func=cmd_curves)
 
     evaluate = subparsers.add_parser("evaluate", help="Table 6 columns (CR TO SU, PR SH SE) for a policy",
                                      description="Runs EPISODES episodes through sim + judge nodes and prints crash, "
@@ -97,18 +138,35 @@ def register(subparsers) -> None:
 
     experiment = subparsers.add_parser("experiment", help="ours vs baseline over K seeds: train, evaluate, table, plot",
                                        description="Trains the ROAD and the baseline reward for --seeds seeds each "
-                                                   "(--parallel processes at a time, resumable), evaluates every policy on "
-                                                   "held-out seeds, and writes OUT/table.md, OUT/table.csv (mean and 95%% "
-                                                   "interval over seeds) and OUT/convergence.png.")
+                                                   "(--parallel processes at a time, resumable) on a fixed pool of training "
+                                                   "scenarios, in rounds until each run's success rate has settled (it moved "
+                                                   "by at most 2 points over the last 20%% of training) or --max-steps; "
+                                                   "evaluates every policy on seeds outside the pool, and writes "
+                                                   "OUT/table.md, OUT/table.csv (mean and 95%% interval over seeds, Welch's "
+                                                   "p per column) and OUT/convergence.png. Defaults are the paper's Table 3.")
+    from road_policy_node.experiment import ExperimentConfig
+
+    paper = ExperimentConfig()
     experiment.add_argument("--scenario", choices=["intersection", "roundabout"], required=True)
-    experiment.add_argument("--seeds", type=int, default=3)
-    experiment.add_argument("--steps", type=int, default=20_000, help="training steps per run")
-    experiment.add_argument("--episodes", type=int, default=50, help="evaluation episodes per policy")
-    experiment.add_argument("--parallel", type=int, default=2, help="training processes at a time")
-    experiment.add_argument("--sims", type=int, default=1, help="simulators per training process")
-    experiment.add_argument("--core", choices=["stock", "fast"], default="stock")
-    experiment.add_argument("--backend", choices=["auto", "vit", "rules"], default="auto")
-    experiment.add_argument("--n-steps", type=int, default=4096, help="PPO rollout length (Table 3: 4096)")
+    experiment.add_argument("--seeds", type=int, default=paper.seeds, help=f"training seeds per reward (default {paper.seeds})")
+    experiment.add_argument("--steps", type=int, default=paper.steps,
+                            help=f"first training budget per run (default {paper.steps})")
+    experiment.add_argument("--max-steps", type=int, default=paper.max_steps,
+                            help=f"most steps a run gets while its success rate has not settled (default {paper.max_steps})")
+    experiment.add_argument("--step-increment", type=int, default=paper.step_increment,
+                            help=f"steps added to an unconverged run per round (default {paper.step_increment})")
+    experiment.add_argument("--episodes", type=int, default=paper.episodes, help=f"evaluation episodes per policy (default {paper.episodes})")
+    experiment.add_argument("--parallel", type=int, default=paper.parallel, help="training processes at a time")
+    experiment.add_argument("--sims", type=int, default=paper.sims, help="simulators per training process")
+    experiment.add_argument("--core", choices=["stock", "fast"], default=paper.core)
+    experiment.add_argument("--backend", choices=["auto", "vit", "rules"], default=paper.backend,
+                            help="judge in training and evaluation (the paper: vit; auto = vit when shipped)")
+    experiment.add_argument("--n-steps", type=int, default=paper.n_steps, help=f"PPO rollout length (Table 3: {paper.n_steps})")
+    experiment.add_argument("--seed-pool", type=int, default=paper.seed_pool,
+                            help=f"training scenarios (Table 3: {paper.seed_pool} seeds from {paper.seed_pool_start})")
+    experiment.add_argument("--seed-pool-start", type=int, default=paper.seed_pool_start)
+    experiment.add_argument("--policy-net", choices=["attention", "mlp"], default=paper.policy_net)
+    experiment.add_argument("--eval-seed", type=int, default=paper.eval_seed, help="base seed of the evaluation episodes")
     experiment.add_argument("--out", type=Path, required=True)
     experiment.add_argument("--ship", type=Path, metavar="MODELS_DIR",
                             help="copy the seed-0 policies (with manifests), the table and the plot here, e.g. ros_ws/models")

@@ -13,8 +13,7 @@ from contextlib import ExitStack
 from dataclasses import dataclass, field
 
 from road_policy_node.scripted import DRIVERS, ScriptedDriver
-
-OUTCOMES = ("crash", "timeout", "arrival", "off_road")
+from road_sim_node.session import OUTCOMES
 CLASSES = ("primary", "shared", "secondary")
 
 
@@ -27,13 +26,15 @@ class EvaluationResult:
     liability: dict = field(default_factory=lambda: {c: 0 for c in CLASSES})
     unjudged_crashes: int = 0
     judge_backend: str = ""
+    policy_timesteps: int | None = None
+    """Training steps of the evaluated policy file (None for a scripted driver)."""
 
     def rates(self) -> dict:
         episodes = max(self.episodes, 1)
         judged = max(sum(self.liability.values()), 1)
         return {
             "CR": self.outcomes["crash"] / episodes, "TO": self.outcomes["timeout"] / episodes,
-            "SU": self.outcomes["arrival"] / episodes, "OR": self.outcomes["off_road"] / episodes,
+            "SU": self.outcomes["arrival"] / episodes, "OR": (self.outcomes["off_road"] + self.outcomes["off_route"]) / episodes,
             "PR": self.liability["primary"] / judged, "SH": self.liability["shared"] / judged,
             "SE": self.liability["secondary"] / judged,
         }
@@ -51,7 +52,8 @@ class EvaluationResult:
     def as_dict(self) -> dict:
         return {"scenario": self.scenario, "policy": self.policy, "episodes": self.episodes, "outcomes": self.outcomes,
                 "liability": self.liability, "unjudged_crashes": self.unjudged_crashes,
-                "judge_backend": self.judge_backend, "rates": self.rates()}
+                "judge_backend": self.judge_backend, "policy_timesteps": self.policy_timesteps,
+                "rates": self.rates()}
 
 
 def table_row(result: EvaluationResult) -> str:
@@ -105,6 +107,8 @@ def evaluate(policy: str, scenario: str, episodes: int, seed: int = 1000, sims: 
     quota = [episodes // sims + (1 if i < episodes % sims else 0) for i in range(sims)]
     config = TrainConfig(scenario=scenario, seed=seed, sims=sims, backend=backend, core=core, kg_uri=kg_uri)
     result = EvaluationResult(scenario, policy)
+    if actor.loaded is not None:
+        result.policy_timesteps = actor.loaded.metadata.get("timesteps")
     with ExitStack() as stack:
         processes = stack.enter_context(SimulatorProcesses(config, f"eval_{scenario}_{seed}", sims))
         env, result.judge_backend = build_graph_env(config, processes.namespaces, stack, "road")

@@ -11,12 +11,14 @@ success rate along training, per reward, mean over seeds.
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 import os
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 COLUMNS = ("CR", "TO", "SU", "OR", "PR", "SH", "SE")
@@ -62,33 +64,104 @@ def _run_parallel(commands: list[tuple[str, list[str], Path]], parallel: int) ->
         raise RuntimeError("some runs failed:\n  " + "\n  ".join(failures))
 
 
-def run_experiment(scenario: str, seeds: int, steps: int, out: Path, parallel: int = 2, episodes: int = 50,
-                   sims: int = 1, core: str = "stock", backend: str = "auto", n_steps: int = 4096) -> Path:
-    road = [sys.executable, "-m", "road.cli"]
-    runs = [(reward, seed) for seed in range(seeds) for reward in ("road", "baseline")]
-    train_commands = []
-    for reward, seed in runs:
-        run_dir = out / "runs" / f"{reward}_s{seed}"
-        if (run_dir / "manifest.json").exists() and json.loads((run_dir / "manifest.json").read_text())["timesteps"] >= steps:
-            continue
-        train_commands.append((f"train {reward} seed {seed}", road + [
-            "policy", "train", "--scenario", scenario, "--reward", reward, "--seed", str(seed), "--total-steps", str(steps),
-            "--sims", str(sims), "--core", core, "--backend", backend, "--n-steps", str(n_steps), "--out", str(run_dir),
+@dataclass
+class ExperimentConfig:
+    """The paper's experiment (Table 3 where it has a value) for one scenario."""
+
+    scenario: str = "intersection"
+    seeds: int = 5
+    """Training seeds per reward (the paper: five runs per reward and scenario)."""
+    steps: int = 100_000
+    """First training budget per run; a run that has not converged gets ``step_increment`` more."""
+    max_steps: int = 500_000
+    """No run trains beyond this, converged or not (the table says which did not)."""
+    step_increment: int = 50_000
+    episodes: int = 100
+    """Evaluation episodes per policy, on simulator seeds outside the training pool."""
+    parallel: int = 2
+    """Training processes at a time (one per core)."""
+    sims: int = 1
+    core: str = "fast"
+    backend: str = "auto"
+    """Judge in training and evaluation: vit (the paper), rules (ablation), auto (vit when shipped)."""
+    n_steps: int = 4096
+    """PPO rollout (Table 3)."""
+    seed_pool: int = 2000
+    """Training scenarios (Table 3: 2000 from seed 5)."""
+    seed_pool_start: int = 5
+    policy_net: str = "attention"
+    eval_seed: int = 5000
+    """Base seed of the evaluation's episodes (32-bit seeds; outside the pool, see SimConfig.seed_pool)."""
+
+
+def _train_command(config: ExperimentConfig, reward: str, seed: int, steps: int, run_dir: Path) -> list[str]:
+    return [sys.executable, "-m", "road.cli", "policy", "train", "--scenario", config.scenario, "--reward", reward,
+            "--seed", str(seed), "--total-steps", str(steps), "--sims", str(config.sims), "--core", config.core,
+            "--backend", config.backend, "--n-steps", str(config.n_steps), "--policy-net", config.policy_net,
+            "--seed-pool", str(config.seed_pool), "--seed-pool-start", str(config.seed_pool_start),
+            "--out", str(run_dir),
             # parallel processes cannot share the embedded server's directory: rules from the KG files
-            "--kg-uri", "memory" if parallel > 1 else ""],
-            run_dir / "train.log"))
-    _run_parallel(train_commands, parallel)
+            "--kg-uri", "memory" if config.parallel > 1 else ""]
+
+
+def _trained_steps(run_dir: Path) -> int:
+    manifest = run_dir / "manifest.json"
+    return int(json.loads(manifest.read_text())["timesteps"]) if manifest.exists() else 0
+
+
+def train_to_convergence(config: ExperimentConfig, out: Path) -> dict:
+    """Train every (reward, seed) run in rounds until its success rate has settled (or max_steps).
+
+    Round one trains each run to ``steps``; after each round a run whose success over the last 20 %
+    of training moved by more than 2 points gets ``step_increment`` more steps. Resumable: a rerun
+    starts from what the run directories hold. Returns each run's convergence record (also written
+    to ``<run>/convergence.json``).
+    """
+    from road import atomic
+    from road_policy_node.curves import convergence
+
+    runs = [(reward, seed) for seed in range(config.seeds) for reward in ("road", "baseline")]
+    target = {run: max(config.steps, _trained_steps(out / "runs" / f"{run[0]}_s{run[1]}")) for run in runs}
+    records = {}
+    while True:
+        commands = []
+        for reward, seed in runs:
+            run_dir = out / "runs" / f"{reward}_s{seed}"
+            if _trained_steps(run_dir) < target[(reward, seed)]:
+                commands.append((f"train {reward} seed {seed} to {target[(reward, seed)]} steps",
+                                 _train_command(config, reward, seed, target[(reward, seed)], run_dir), run_dir / "train.log"))
+        _run_parallel(commands, config.parallel)
+        extended = False
+        for reward, seed in runs:
+            run_dir = out / "runs" / f"{reward}_s{seed}"
+            state = convergence(run_dir / "episodes.csv")
+            record = {**(state.as_dict() if state else {"converged": False}), "max_steps": config.max_steps}
+            if not record["converged"] and target[(reward, seed)] < config.max_steps:
+                target[(reward, seed)] = min(target[(reward, seed)] + config.step_increment, config.max_steps)
+                extended = True
+            atomic.write_json(run_dir / "convergence.json", record)
+            records[(reward, seed)] = record
+        if not extended:
+            return records
+
+
+def run_experiment(config: ExperimentConfig, out: Path) -> Path:
+    records = train_to_convergence(config, out)
+    road = [sys.executable, "-m", "road.cli"]
     eval_commands = []
-    for reward, seed in runs:
+    for reward, seed in records:
         run_dir = out / "runs" / f"{reward}_s{seed}"
-        if not (run_dir / "evaluation.json").exists():
-            eval_commands.append((f"evaluate {reward} seed {seed}", road + [
-                "evaluate", "--policy", str(run_dir / "policy.pt"), "--scenario", scenario, "--episodes", str(episodes),
-                "--seed", "5000", "--sims", str(sims), "--core", core, "--backend", backend, "--json",
-                "--kg-uri", "memory" if parallel > 1 else "",
-                "--output", str(run_dir / "evaluation.json")], run_dir / "evaluate.log"))
-    _run_parallel(eval_commands, parallel)
-    return write_table(scenario, out, seeds, steps, episodes)
+        evaluation = run_dir / "evaluation.json"
+        if evaluation.exists() and json.loads(evaluation.read_text()).get("policy_timesteps") == _trained_steps(run_dir):
+            continue
+        eval_commands.append((f"evaluate {reward} seed {seed}", road + [
+            "evaluate", "--policy", str(run_dir / "policy.pt"), "--scenario", config.scenario,
+            "--episodes", str(config.episodes), "--seed", str(config.eval_seed), "--sims", str(config.sims),
+            "--core", config.core, "--backend", config.backend, "--json",
+            "--kg-uri", "memory" if config.parallel > 1 else "",
+            "--output", str(evaluation)], run_dir / "evaluate.log"))
+    _run_parallel(eval_commands, config.parallel)
+    return write_table(config, out, records)
 
 
 def ship(scenario: str, out: Path, models: Path, command: str) -> list[Path]:
@@ -119,32 +192,92 @@ def ship(scenario: str, out: Path, models: Path, command: str) -> list[Path]:
     return written
 
 
-def write_table(scenario: str, out: Path, seeds: int, steps: int, episodes: int) -> Path:
-    rows = []
+def _regularized_beta(x: float, a: float, b: float) -> float:
+    """I_x(a, b) by its continued fraction (Lentz), for Student t tail probabilities."""
+    if x <= 0.0:
+        return 0.0
+    if x >= 1.0:
+        return 1.0
+    if x > (a + 1.0) / (a + b + 2.0):  # the fraction converges fast on this side only
+        return 1.0 - _regularized_beta(1.0 - x, b, a)
+    front = math.exp(math.lgamma(a + b) - math.lgamma(a) - math.lgamma(b) + a * math.log(x) + b * math.log1p(-x)) / a
+    tiny = 1e-300
+    c, d = 1.0, 1.0 - (a + b) * x / (a + 1.0)
+    d = 1.0 / (d if abs(d) > tiny else tiny)
+    result = d
+    for m in range(1, 300):
+        for numerator in (m * (b - m) * x / ((a + 2 * m - 1) * (a + 2 * m)),
+                          -(a + m) * (a + b + m) * x / ((a + 2 * m) * (a + 2 * m + 1))):
+            d = 1.0 + numerator * d
+            d = 1.0 / (d if abs(d) > tiny else tiny)
+            c = 1.0 + numerator / c
+            c = c if abs(c) > tiny else tiny
+            result *= c * d
+        if abs(c * d - 1.0) < 1e-12:
+            break
+    return front * result
+
+
+def welch_test(a: list[float], b: list[float]) -> tuple[float, float, float]:
+    """Welch's unequal-variance t test: (t, degrees of freedom, two-sided p). NaN where undefined
+    (fewer than two values a side, or no spread on either side)."""
+    if len(a) < 2 or len(b) < 2:
+        return math.nan, math.nan, math.nan
+    mean_a, mean_b = sum(a) / len(a), sum(b) / len(b)
+    var_a = sum((v - mean_a) ** 2 for v in a) / (len(a) - 1) / len(a)
+    var_b = sum((v - mean_b) ** 2 for v in b) / (len(b) - 1) / len(b)
+    if var_a + var_b == 0:
+        return math.nan, math.nan, math.nan
+    t = (mean_a - mean_b) / math.sqrt(var_a + var_b)
+    df = (var_a + var_b) ** 2 / (var_a ** 2 / (len(a) - 1) + var_b ** 2 / (len(b) - 1))
+    return t, df, _regularized_beta(df / (df + t * t), df / 2.0, 0.5)
+
+
+def write_table(config: ExperimentConfig, out: Path, records: dict) -> Path:
+    """table.md / table.csv: per reward mean and 95 % interval over seeds of Table 6's columns,
+    the training steps each reached (and how many converged), and Welch's p per column."""
+    from road import atomic
+
+    rows, per_seed = [], {}
     for reward in ("road", "baseline"):
-        results = [json.loads((out / "runs" / f"{reward}_s{seed}" / "evaluation.json").read_text()) for seed in range(seeds)]
-        summary = {"reward": "ours (ROAD)" if reward == "road" else "baseline", "seeds": seeds}
+        seeds = [seed for r, seed in records if r == reward]
+        results = [json.loads((out / "runs" / f"{reward}_s{seed}" / "evaluation.json").read_text()) for seed in seeds]
+        per_seed[reward] = {column: [r["rates"][column] for r in results] for column in COLUMNS}
+        summary = {"reward": "ours (ROAD)" if reward == "road" else "baseline", "seeds": len(seeds)}
         for column in COLUMNS:
-            summary[column] = mean_interval([r["rates"][column] for r in results])
+            summary[column] = mean_interval(per_seed[reward][column])
+        steps = [records[(reward, seed)].get("timesteps", 0) for seed in seeds]
+        summary["steps"] = f"{min(steps)}-{max(steps)}" if min(steps) != max(steps) else str(steps[0])
+        summary["converged"] = sum(bool(records[(reward, seed)]["converged"]) for seed in seeds)
         summary["judged_crashes"] = sum(sum(r["liability"].values()) for r in results)
         summary["judge_backend"] = ",".join(sorted({r["judge_backend"] for r in results}))
         rows.append(summary)
-    lines = [f"# {scenario}: ROAD vs baseline ({seeds} seeds x {steps} training steps, {episodes} evaluation episodes each)",
+    tests = {column: welch_test(per_seed["road"][column], per_seed["baseline"][column]) for column in COLUMNS}
+    lines = [f"# {config.scenario}: ROAD vs baseline ({config.seeds} seeds per reward, {config.episodes} evaluation "
+             f"episodes each, seeds outside the {config.seed_pool}-scenario training pool)",
              "", "Mean and 95% interval over seeds. CR/TO/SU/OR over episodes; PR/SH/SE over crashes, as judged by the "
-             f"{rows[0]['judge_backend']} backend.", "",
-             "| reward | seeds | " + " | ".join(COLUMNS) + " | judged crashes |",
-             "|---|---|" + "---|" * len(COLUMNS) + "---|"]
+             f"{rows[0]['judge_backend']} backend. Steps: training steps reached; converged: runs whose success over "
+             f"the last 20 % of training moved by at most 2 points (cap {config.max_steps}).", "",
+             "| reward | seeds | " + " | ".join(COLUMNS) + " | steps | converged | judged crashes |",
+             "|---|---|" + "---|" * len(COLUMNS) + "---|---|---|"]
     for row in rows:
         cells = [f"{row[c][0]:.1%} ± {row[c][1]:.1%}" for c in COLUMNS]
-        lines.append(f"| {row['reward']} | {row['seeds']} | " + " | ".join(cells) + f" | {row['judged_crashes']} |")
+        lines.append(f"| {row['reward']} | {row['seeds']} | " + " | ".join(cells)
+                     + f" | {row['steps']} | {row['converged']}/{row['seeds']} | {row['judged_crashes']} |")
+    lines.append("| Welch p (ROAD vs baseline) | | " + " | ".join(
+        "n/a" if math.isnan(tests[c][2]) else f"{tests[c][2]:.3f}" for c in COLUMNS) + " | | | |")
     table = out / "table.md"
-    table.write_text("\n".join(lines) + "\n")
-    with (out / "table.csv").open("w", newline="") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(["reward", "seeds"] + [f"{c}_{k}" for c in COLUMNS for k in ("mean", "ci95")] + ["judged_crashes"])
-        for row in rows:
-            writer.writerow([row["reward"], row["seeds"]] + [f"{row[c][i]:.4f}" for c in COLUMNS for i in (0, 1)] + [row["judged_crashes"]])
-    plot_convergence(scenario, out, seeds)
+    atomic.write_bytes(table, ("\n".join(lines) + "\n").encode())
+    text = io.StringIO(newline="")
+    writer = csv.writer(text)
+    writer.writerow(["reward", "seeds"] + [f"{c}_{k}" for c in COLUMNS for k in ("mean", "ci95")]
+                    + ["steps", "converged", "judged_crashes"])
+    for row in rows:
+        writer.writerow([row["reward"], row["seeds"]] + [f"{row[c][i]:.4f}" for c in COLUMNS for i in (0, 1)]
+                        + [row["steps"], row["converged"], row["judged_crashes"]])
+    writer.writerow(["welch_p", ""] + [x for c in COLUMNS for x in (f"{tests[c][2]:.4f}", "")] + ["", "", ""])
+    atomic.write_bytes(out / "table.csv", text.getvalue().encode())
+    plot_convergence(config.scenario, out, config.seeds)
     return table
 
 
@@ -155,25 +288,19 @@ def plot_convergence(scenario: str, out: Path, seeds: int, window: int = 50) -> 
     import matplotlib.pyplot as plt
     import numpy as np
 
+    from road_policy_node.curves import read_curve, save_figure
+
     figure, axis = plt.subplots(figsize=(7, 4))
     for reward, colour in (("road", "tab:green"), ("baseline", "tab:grey")):
         curves = []
         grid = None
         for seed in range(seeds):
-            log = out / "runs" / f"{reward}_s{seed}" / "episodes.csv"
-            if not log.exists():
+            curve = read_curve(out / "runs" / f"{reward}_s{seed}" / "episodes.csv", window)
+            if curve is None:
                 continue
-            with log.open() as handle:
-                rows = list(csv.DictReader(handle))
-            if len(rows) < 2:
-                continue
-            steps = np.array([int(r["timesteps"]) for r in rows])
-            success = np.array([r["outcome"] == "arrival" for r in rows], dtype=float)
-            rolling = np.convolve(success, np.ones(window) / window, mode="valid") if len(rows) >= window else np.cumsum(success) / np.arange(1, len(rows) + 1)
-            x = steps[len(steps) - len(rolling):]
-            grid = np.linspace(x.min(), x.max(), 100) if grid is None else grid
-            curves.append(np.interp(grid, x, rolling))
-            axis.plot(x, rolling, color=colour, alpha=0.25, linewidth=0.8)
+            grid = np.linspace(curve.steps.min(), curve.steps.max(), 100) if grid is None else grid
+            curves.append(np.interp(grid, curve.steps, curve.success))
+            axis.plot(curve.steps, curve.success, color=colour, alpha=0.25, linewidth=0.8)
         if curves:
             axis.plot(grid, np.mean(curves, axis=0), color=colour, linewidth=2, label=f"{'ours (ROAD)' if reward == 'road' else 'baseline'} (mean of {len(curves)})")
     axis.set_xlabel("training steps")
@@ -182,7 +309,6 @@ def plot_convergence(scenario: str, out: Path, seeds: int, window: int = 50) -> 
     axis.grid(alpha=0.3)
     axis.legend()
     figure.tight_layout()
-    path = out / "convergence.png"
-    figure.savefig(path, dpi=110)
+    path = save_figure(figure, out / "convergence.png")
     plt.close(figure)
     return path

@@ -29,11 +29,19 @@ FALLBACKS = ("rules", "baseline")
 
 
 @functools.cache
+def observation_layout(scenario: str) -> tuple[int, tuple[str, ...]]:
+    """(vehicles, features) of the scenario's Kinematics table, read off the simulator's environment."""
+    env = make_env(SimConfig(scenario=scenario))
+    return int(env.observation_space.shape[0]), tuple(env.observation_type.features)
+
+
+@functools.cache
 def scenario_spaces(scenario: str) -> tuple[gym.spaces.Box, gym.spaces.Discrete]:
     """Observation and action spaces of a scenario, read off the simulator's own environment."""
     env = make_env(SimConfig(scenario=scenario))
     size = int(np.prod(env.observation_space.shape))
-    # Flat: SB3's MLP policies expect a vector (check_env warns about a 2-D table).
+    # Flat: SB3's MLP policies expect a vector (check_env warns about a 2-D table); the attention
+    # extractor folds it back into rows (observation_layout).
     observation_space = gym.spaces.Box(low=-np.inf, high=np.inf, shape=(size,), dtype=np.float32)
     return observation_space, gym.spaces.Discrete(int(env.action_space.n))
 

@@ -24,10 +24,15 @@ class PolicyFileError(RuntimeError):
 
 def save_policy(model, path: Path, metadata: dict) -> str:
     """Write ``model.policy``'s weights and ``metadata``; returns the file's sha256."""
+    from road_policy_node.attention import EgoAttentionExtractor
+
     state = {k: v.detach().cpu() for k, v in model.policy.state_dict().items()}
     net_arch = model.policy.net_arch
+    # Read off the network itself, so the file cannot claim a network it does not hold.
+    policy_net = "attention" if isinstance(model.policy.features_extractor, EgoAttentionExtractor) else "mlp"
     atomic.torch_save({"format": FORMAT, "state_dict": state,
-                       "metadata": {**metadata, "net_arch": dict(net_arch) if isinstance(net_arch, dict) else list(net_arch)}},
+                       "metadata": {**metadata, "policy_net": policy_net,
+                                    "net_arch": dict(net_arch) if isinstance(net_arch, dict) else list(net_arch)}},
                       path)
     return atomic.sha256(path)
 
@@ -47,7 +52,8 @@ class LoadedPolicy:
 def load_policy(path: str | Path) -> LoadedPolicy:
     from stable_baselines3.common.policies import ActorCriticPolicy
 
-    from road_policy_node.graph_env import scenario_spaces
+    from road_policy_node.attention import POLICY_NETS, policy_kwargs
+    from road_policy_node.graph_env import observation_layout, scenario_spaces
 
     path = Path(path)
     if not path.is_file():
@@ -58,9 +64,18 @@ def load_policy(path: str | Path) -> LoadedPolicy:
         raise PolicyFileError(f"policy file {path} is not a readable torch file: {exc}") from exc
     if not isinstance(saved, dict) or saved.get("format") != FORMAT:
         raise PolicyFileError(f"policy file {path} is not a {FORMAT} file")
-    metadata = saved["metadata"]
+    metadata = saved.get("metadata")
+    if not isinstance(metadata, dict) or metadata.get("scenario") not in ("intersection", "roundabout") \
+            or not isinstance(metadata.get("net_arch"), (list, dict)):
+        raise PolicyFileError(f"policy file {path} has no metadata naming its scenario and network")
+    # Files written before the attention extractor existed are MLP policies.
+    policy_net = metadata.get("policy_net", "mlp")
+    if policy_net not in POLICY_NETS:
+        raise PolicyFileError(f"policy file {path} names an unknown policy_net {policy_net!r}; expected one of {POLICY_NETS}")
     observation_space, action_space = scenario_spaces(metadata["scenario"])
-    policy = ActorCriticPolicy(observation_space, action_space, lr_schedule=lambda _: 0.0, net_arch=metadata["net_arch"])
+    vehicles, features = observation_layout(metadata["scenario"])
+    policy = ActorCriticPolicy(observation_space, action_space, lr_schedule=lambda _: 0.0,
+                               **policy_kwargs(policy_net, metadata["net_arch"], vehicles, list(features)))
     try:
         policy.load_state_dict(saved["state_dict"])
     except RuntimeError as exc:

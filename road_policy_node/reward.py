@@ -33,7 +33,7 @@ class RewardConfig:
     responsibility_weight: float = 1.0
     """lambda."""
     early_termination: float = -20.0
-    """On leaving the road or the route."""
+    """On leaving the road or the route, which ends the episode (charged once)."""
 
     def __post_init__(self):
         if self.mode not in REWARD_MODES:
@@ -57,7 +57,7 @@ def reward_terms(terms: dict, outcome: str | None, liability_ratio: float | None
         "speed": config.alpha_speed * max(0.0, terms["speed_mps"]) / terms["speed_max_mps"],
         "arrival": config.arrival if outcome == "arrival" else 0.0,
         "crash": 0.0,
-        "early_termination": config.early_termination if outcome == "off_road" or terms["off_route"] else 0.0,
+        "early_termination": config.early_termination if outcome in ("off_road", "off_route") else 0.0,
     }
     if outcome == "crash":
         if config.mode == "baseline":

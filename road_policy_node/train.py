@@ -2,8 +2,8 @@
 
 The learner runs in this process with one judge node per simulator namespace (ViT by default, or
 the rule backend); each simulator runs in its own process, so several of them step side by side
-while the learner waits. Every ``checkpoint_every`` steps the model, its optimizer and the step
-count are written atomically; a killed run restarted with the same ``--out`` resumes from the last
+while the learner waits. Every ``checkpoint_every`` steps, and at the end, the model, its optimizer
+and the step count are written atomically as one file; a killed run restarted with the same ``--out`` resumes from the last
 checkpoint (at most one interval lost) and the episode log is cut back to that point, so no episode
 is counted twice.
 """
@@ -39,6 +39,11 @@ class TrainConfig:
     """Environment steps to train for, across all simulators."""
     seed: int = 0
     """Seed of the learner; simulator i uses seed * 100 + i."""
+    seed_pool: int = 0
+    """Training scenarios: when > 0 the simulators draw every episode from this many seeds,
+    ``seed_pool_start`` onwards (Table 3: 2000 from seed 5); 0: a fresh seed per episode."""
+    seed_pool_start: int = 5
+    """First seed of the pool."""
     sims: int = 2
     """Simulator processes feeding the learner (vector env size)."""
     backend: str = "auto"
@@ -55,8 +60,11 @@ class TrainConfig:
     """PPO epochs per update."""
     gamma: float = 0.99
     """Discount."""
+    policy_net: str = "attention"
+    """attention: ego-attention over the vehicles' rows (road_policy_node.attention) | mlp: SB3's MLP on
+    the flat table."""
     net_arch: list = field(default_factory=lambda: [64, 64])
-    """Hidden layers of the policy and value networks."""
+    """Hidden layers of the policy and value heads (after the attention extractor, if any)."""
     checkpoint_every: int = 10_000
     """Steps between checkpoints (Table 3)."""
     verdict_timeout_s: float = 2.0
@@ -66,6 +74,10 @@ class TrainConfig:
     kg_uri: str = ""
     """Rule backend's knowledge graph: '' embedded FalkorDB, bolt://..., or 'memory' (no server; for
     several training processes at once, since the embedded server's directory has one owner)."""
+
+
+FIELDS_BEFORE_THEY_EXISTED = {"policy_net": "mlp"}
+"""How runs written before a TrainConfig field existed behaved, where that differs from its default."""
 
 
 def _domain_env() -> dict:
@@ -85,7 +97,7 @@ class SimulatorProcesses:
         self.processes = []
         for index, namespace in enumerate(self.namespaces):
             params = {"scenario": config.scenario, "seed": config.seed * 100 + index, "core": config.core,
-                      "density": config.density, "run_id": f"{run_name}.sim{index}", **(extra_params or {})}
+                      "density": config.density, "seed_pool": config.seed_pool, "seed_pool_start": config.seed_pool_start, "run_id": f"{run_name}.sim{index}", **(extra_params or {})}
             spec = NodeSpec("sim", "road_sim", namespace, params)
             self.processes.append(start_node_process(spec, env=_domain_env(), stdout=subprocess.DEVNULL,
                                                      stderr=subprocess.PIPE, text=True))
@@ -168,6 +180,22 @@ def _truncate_episode_log(path: Path, timesteps: int, envs: int) -> list[int]:
     return following
 
 
+def checkpoint_timesteps(path: Path) -> int:
+    """The step count stored inside an SB3 checkpoint archive (its ``data`` JSON).
+
+    Weights, optimizer and step count are then one file written atomically: a run killed between
+    two writes cannot resume the new weights at the old step count. The JSON is read as text; the
+    pickled entries in it are never loaded.
+    """
+    import zipfile
+
+    try:
+        with zipfile.ZipFile(path) as archive:
+            return int(json.loads(archive.read("data"))["num_timesteps"])
+    except (zipfile.BadZipFile, KeyError, ValueError, TypeError) as exc:
+        raise ValueError(f"checkpoint {path} is unreadable ({exc}); move it away to restart the run from scratch") from exc
+
+
 def make_callbacks(out: Path, config: TrainConfig, start_timesteps: int):
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm import tqdm
@@ -216,6 +244,7 @@ def make_callbacks(out: Path, config: TrainConfig, start_timesteps: int):
             archive = io.BytesIO()
             self.model.save(archive)
             atomic.write_bytes(out / "checkpoint.zip", archive.getvalue())
+            # For people reading the run directory; resuming reads the step count inside the zip.
             atomic.write_json(out / "checkpoint.json", {"num_timesteps": self.model.num_timesteps,
                                                           "saved_at": time.strftime("%Y-%m-%dT%H:%M:%S")})
 
@@ -231,17 +260,23 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
     import torch
     from stable_baselines3 import PPO
 
+    from road_policy_node.attention import POLICY_NETS, policy_kwargs
+    from road_policy_node.graph_env import observation_layout
     from road_policy_node.policy_io import save_policy
 
     if config.reward not in ("road", "baseline"):
         raise ValueError(f"reward must be road or baseline, got {config.reward!r}")
+    if config.policy_net not in POLICY_NETS:
+        raise ValueError(f"policy_net must be one of {POLICY_NETS}, got {config.policy_net!r}")
     if config.n_steps % config.sims:
         raise ValueError(f"n_steps {config.n_steps} must be divisible by sims {config.sims}")
     out.mkdir(parents=True, exist_ok=True)
-    state_path = out / "checkpoint.json"
+    checkpoint_path = out / "checkpoint.zip"
     config_path = out / "config.json"
-    if config_path.exists() and json.loads(config_path.read_text()) != asdict(config) and state_path.exists():
-        previous = json.loads(config_path.read_text())
+    if config_path.exists() and json.loads(config_path.read_text()) != asdict(config) and checkpoint_path.exists():
+        # A field the run's config.json lacks did not exist when the run started: it ran as that
+        # field's default then (MLP for policy_net, which came later than its default).
+        previous = {**asdict(TrainConfig()), **FIELDS_BEFORE_THEY_EXISTED, **json.loads(config_path.read_text())}
         changed = {k: (previous.get(k), v) for k, v in asdict(config).items() if previous.get(k) != v and k != "total_steps"}
         if changed:
             raise ValueError(f"{out} holds a run with a different configuration {changed}; use another --out")
@@ -249,25 +284,30 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
     torch.set_num_threads(1)  # the simulators need the other core
     run_name = f"train_{config.scenario}_{config.reward}_s{config.seed}_{os.getpid()}"
     start, first_episodes = 0, None
-    resuming = state_path.exists() and (out / "checkpoint.zip").exists()
+    resuming = checkpoint_path.exists()
     if resuming:
-        start = int(json.loads(state_path.read_text())["num_timesteps"])
+        start = checkpoint_timesteps(checkpoint_path)
         first_episodes = _truncate_episode_log(out / "episodes.csv", start, config.sims)
         print(f"[road policy train] resuming {out} from step {start}", file=sys.stderr)
     with ExitStack() as stack:
         sims = stack.enter_context(SimulatorProcesses(config, run_name, config.sims))
         env, backend = build_graph_env(config, sims.namespaces, stack, config.reward, first_episodes)
+        vehicles, features = observation_layout(config.scenario)
         model = PPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
                     batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, seed=config.seed,
-                    policy_kwargs={"net_arch": list(config.net_arch)}, tensorboard_log=str(out / "tensorboard"),
+                    policy_kwargs=policy_kwargs(config.policy_net, config.net_arch, vehicles, list(features)),
+                    tensorboard_log=str(out / "tensorboard"),
                     device="cpu", verbose=0)
         if resuming:
-            model.set_parameters(str(out / "checkpoint.zip"), device="cpu")  # weights + optimizer, no pickles
+            model.set_parameters(str(checkpoint_path), device="cpu")  # weights + optimizer, no pickles
             model.num_timesteps = start
         remaining = max(0, config.total_steps - start)
         if remaining:
-            model.learn(total_timesteps=remaining, callback=make_callbacks(out, config, start),
-                        reset_num_timesteps=start == 0, tb_log_name="ppo")
+            progress = make_callbacks(out, config, start)
+            model.learn(total_timesteps=remaining, callback=progress, reset_num_timesteps=start == 0, tb_log_name="ppo")
+            # The run's end is a checkpoint too: a run extended later (road experiment's rounds
+            # towards convergence) continues from here rather than from the last interval.
+            progress.save_checkpoint()
         fallbacks = sum(link.fallbacks for link in env.links)
     policy_path = out / "policy.pt"
     digest = save_policy(model, policy_path, {

@@ -12,6 +12,8 @@ subclass these classes.
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 from highway_env import utils
 from highway_env.envs.intersection_env import IntersectionEnv
@@ -25,6 +27,19 @@ from road_sim_node.impact import FrameObserver
 
 TRACK_FRAMES = 45
 """Frames of per-vehicle history kept for trails and collision tracks (3 s at 15 Hz)."""
+KINEMATICS_OBSERVATION = {
+    "type": "Kinematics",
+    "vehicles_count": 15,
+    "features": ["presence", "x", "y", "vx", "vy", "cos_h", "sin_h"],
+    "features_range": {"x": [-100, 100], "y": [-100, 100], "vx": [-20, 20], "vy": [-20, 20]},
+    "absolute": True,
+    "flatten": False,
+    "observe_intentions": False,
+}
+"""The policy's observation on both maps: highway-env's intersection table (15 vehicles, heading
+as cos/sin, absolute coordinates). The stock roundabout observes 5 vehicles without heading, too
+few to see the circulating traffic an entering ego must yield to, and not enough to tell an
+entering car from one leaving; one table for both maps also keeps one policy network."""
 LEAD_INTO_TURN_M = (4.0, 7.0)
 """Intersection ``ego_lead``: how far the leader starts along its right turn [m]; with the speed
 below, an ego arriving at the limit meets it side-on, rear-on or not at all in comparable shares."""
@@ -101,6 +116,7 @@ class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
                 "ego_turn": "random",  # left | straight | right | random
                 "ego_lead": False,  # a slow right-turner from the ego's arm inside the junction ahead of it
                 "offroad_terminal": True,
+                "observation": copy.deepcopy(KINEMATICS_OBSERVATION),
             }
         )
         return config
@@ -176,6 +192,7 @@ class RoadRoundaboutEnv(ObservedEnvMixin, RoundaboutEnv):
             {
                 "duration": 20,  # [s] the stock 11 s rarely lets the ego reach its exit
                 "offroad_terminal": True,
+                "observation": copy.deepcopy(KINEMATICS_OBSERVATION),
                 "ego_exit": "north",  # exit the ego is routed to: east | north | west
                 "extra_vehicles": 0,  # vehicles added on the ring and the entries (traffic density)
             }

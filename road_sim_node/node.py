@@ -20,6 +20,8 @@ from road_sim_node.session import SimConfig, SimSession
 
 PARAMETER_RANGES = {
     "seed": IntegerRange(from_value=0, to_value=2**31 - 1, step=1),
+    "seed_pool": IntegerRange(from_value=0, to_value=2**31 - 1, step=1),
+    "seed_pool_start": IntegerRange(from_value=0, to_value=2**31 - 1, step=1),
     "image_size": IntegerRange(from_value=32, to_value=400, step=1),
     "frame_history": IntegerRange(from_value=0, to_value=3, step=1),
     "density": FloatingPointRange(from_value=0.1, to_value=3.0, step=0.0),

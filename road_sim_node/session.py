@@ -18,6 +18,9 @@ from road_sim_node.envs import ENV_CLASSES
 
 SCENARIOS = tuple(ENV_CLASSES)
 CORES = ("stock", "fast")
+OUTCOMES = ("crash", "arrival", "timeout", "off_road", "off_route")
+"""How an episode ends (road/observation and road/episode ``outcome``). Leaving the road or the
+planned route ends the episode (the paper's early termination), once, on the step it happens."""
 LABEL_PRESERVING_QUARTER_TURNS = {"intersection": (0, 2), "roundabout": (0, 1, 2, 3)}
 """Rotations of a north-up BEV frame about its centre (in quarter turns) that map the scenario's map
 onto itself *and* keep every right-of-way relation. Both maps are drawn point-symmetric about the
@@ -35,6 +38,13 @@ class SimConfig:
     """intersection | roundabout (highway-env intersection-v0 / roundabout-v0 layouts)."""
     seed: int = 0
     """Base seed; episode k uses a seed derived from (seed, k) unless the reset names one."""
+    seed_pool: int = 0
+    """When > 0, episode seeds are drawn (from the derived seed) out of a fixed pool of this many
+    scenarios, ``seed_pool_start`` onwards: the paper's Table 3 trains on 2000 scenarios from seed
+    5. 0: every episode its own 32-bit seed (held-out evaluation; such a seed falls inside a
+    2000-seed pool with probability 5e-7)."""
+    seed_pool_start: int = 5
+    """First seed of the pool."""
     ego_origin: str = "south"
     """Intersection: arm the ego starts on (south | west | north | east)."""
     ego_turn: str = "random"
@@ -71,6 +81,8 @@ class SimConfig:
             (0 <= self.frame_history <= 3, "frame_history", "in [0, 3]"),
             (self.core in CORES, "core", f"one of {CORES}"),
             (self.seed >= 0, "seed", ">= 0"),
+            (self.seed_pool >= 0, "seed_pool", ">= 0 (0: no pool)"),
+            (self.seed_pool_start >= 0, "seed_pool_start", ">= 0"),
         ]
         for ok, name, expected in checks:
             if not ok:
@@ -146,7 +158,11 @@ class SimSession:
     # --- lock-step interface -------------------------------------------------------------
     def reset(self, episode: int, seed: int | None = None, stamp: dict | None = None) -> StepResult:
         self.episode = episode
-        self.seed = episode_seed(self.config.seed, episode) if seed is None else int(seed)
+        if seed is None:
+            seed = episode_seed(self.config.seed, episode)
+            if self.config.seed_pool:
+                seed = self.config.seed_pool_start + seed % self.config.seed_pool
+        self.seed = int(seed)
         obs, _ = self.env.reset(seed=self.seed)
         self.step_count = 0
         self.done = False
@@ -174,8 +190,9 @@ class SimSession:
             raise ValueError(f"action {action!r} is not in [0, {self.action_count})")
         obs, reward, terminated, truncated, _ = self.env.step(int(action))
         self.step_count += 1
-        self.done = bool(terminated or truncated)
-        return self._result(obs, float(reward), bool(terminated), bool(truncated), stamp)
+        result = self._result(obs, float(reward), bool(terminated), bool(truncated), stamp)
+        self.done = result.episode_end is not None
+        return result
 
     # --- payloads ---------------------------------------------------------------------
     def _reward_terms(self) -> dict:
@@ -190,8 +207,24 @@ class SimSession:
             "crashed": bool(ego.crashed),
             "arrived": bool(env.has_arrived(ego)),
             "off_road": bool(not ego.on_road),
-            "off_route": tuple(ego.lane_index[:2]) not in self.planned_roads,
+            "off_route": not self._on_planned_route(),
         }
+
+    ROUTE_MARGIN_M = 1.0
+    """How far beyond a lane's edge the ego's centre may be and still count as on that lane."""
+
+    def _on_planned_route(self) -> bool:
+        """Whether the ego is on a lane of one of the roads it was routed along.
+
+        Geometry, not the ego's ``lane_index``: highway-env sets that to the *closest* lane, which
+        near a merge or a split is often a lane of another road (at the roundabout's entries the
+        ring segment before the merge point, in the junction the neighbouring turn) while the
+        vehicle follows its route exactly. Reading it as "left the route" ended 34 of 60 random
+        roundabout episodes at the merge; the geometric reading ends none of them.
+        """
+        ego, network = self.env.vehicle, self.env.road.network
+        return any(lane.on_lane(ego.position, margin=self.ROUTE_MARGIN_M)
+                   for start, end in self.planned_roads for lane in network.graph[start][end])
 
     def _result(self, obs, env_reward: float, terminated: bool, truncated: bool, stamp: dict | None) -> StepResult:
         # The frame's time is taken once the step is simulated: latency figures measured from
@@ -201,6 +234,9 @@ class SimSession:
         outcome = None
         if terminated:
             outcome = "crash" if terms["crashed"] else "arrival" if terms["arrived"] else "off_road"
+        elif terms["off_route"]:
+            # highway-env drives on along whatever road the ego took; the paper ends the episode.
+            terminated, outcome = True, "off_route"
         elif truncated:
             outcome = "timeout"
         collides_now = terms["crashed"] and self.collision_id is None

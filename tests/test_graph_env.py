@@ -11,6 +11,7 @@ from road_policy_node.graph_env import GraphDriveEnv, GraphVecEnv
 from road_policy_node.policy_io import PolicyFileError, load_policy, save_policy
 from road_policy_node.reward import RewardConfig
 from road_sim_node.node import SimNode
+from road_sim_node.session import OUTCOMES
 
 
 def sim_node(context, namespace, scenario="intersection", seed=0):
@@ -43,7 +44,7 @@ def test_episode_rewards_are_the_sum_of_audited_terms(ros_context):
             terms = info["reward_terms"]
             assert reward == pytest.approx(sum(v for k, v in terms.items() if k != "total"), abs=1e-9)
             done, steps = terminated or truncated, steps + 1
-        assert info["outcome"] in ("crash", "arrival", "timeout", "off_road")
+        assert info["outcome"] in OUTCOMES
         if info["outcome"] == "crash":
             assert terms["crash"] == -20.0
         assert sim.session.step_count == steps

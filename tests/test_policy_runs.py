@@ -11,7 +11,8 @@ from road.launch import GraphRunner
 from road_policy_node.evaluate import evaluate
 from road_policy_node.graph_env import scenario_spaces
 from road_policy_node.policy_io import save_policy
-from road_policy_node.train import TrainConfig, train
+from road_policy_node.train import TrainConfig, checkpoint_timesteps, train
+from road_sim_node.session import OUTCOMES
 
 
 @pytest.fixture(scope="module")
@@ -65,8 +66,7 @@ def test_training_resumes_from_its_checkpoint_without_duplicating_episodes(tmp_p
                          checkpoint_every=64, net_arch=[16], backend="rules", kg_uri="memory", core="fast")
     out = tmp_path / "run"
     train(config, out)
-    first = json.loads((out / "checkpoint.json").read_text())["num_timesteps"]
-    assert first == 128
+    assert checkpoint_timesteps(out / "checkpoint.zip") == 128
     config.total_steps = 256
     train(config, out)
     manifest = json.loads((out / "manifest.json").read_text())
@@ -75,6 +75,59 @@ def test_training_resumes_from_its_checkpoint_without_duplicating_episodes(tmp_p
         rows = list(csv.DictReader(handle))
     keys = [(r["env"], r["episode"]) for r in rows]
     assert len(keys) == len(set(keys)), "an episode was logged twice across the resume"
-    assert all(r["outcome"] in ("crash", "arrival", "timeout", "off_road") for r in rows)
+    assert all(r["outcome"] in OUTCOMES for r in rows)
     with pytest.raises(ValueError, match="different configuration"):
         train(TrainConfig(**{**config.__dict__, "reward": "baseline"}), out)
+
+
+def test_welch_test_matches_the_t_distribution():
+    from road_policy_node.experiment import _regularized_beta, welch_test
+
+    # t = 2.228139 is the two-sided 5 % quantile at 10 degrees of freedom (and 2.570582 at 5).
+    for t, df in ((2.228139, 10), (2.570582, 5)):
+        assert _regularized_beta(df / (df + t * t), df / 2, 0.5) == pytest.approx(0.05, abs=1e-5)
+    t, df, p = welch_test([0.70, 0.72, 0.75, 0.69, 0.71], [0.70, 0.72, 0.75, 0.69, 0.71])
+    assert t == 0 and p == pytest.approx(1.0)
+    assert welch_test([1.0], [2.0, 3.0])[2] != welch_test([1.0], [2.0, 3.0])[2]  # NaN: one seed has no spread
+
+
+def test_convergence_compares_the_halves_of_the_last_fifth(tmp_path):
+    from road_policy_node.curves import convergence
+
+    log = tmp_path / "episodes.csv"
+    rows = ["timesteps,env,episode,steps,outcome,return,liability_class,verdict_source"]
+    # Success 50 % for the first 80 % of training, then 50 % and 70 % in the two halves of the rest.
+    for k in range(1000):
+        step = (k + 1) * 10
+        if step <= 9000:
+            ok = k % 2 == 0
+        else:
+            ok = (k % 10) < 7
+        rows.append(f"{step},0,{k},10,{'arrival' if ok else 'crash'},0,,")
+    log.write_text("\n".join(rows) + "\n")
+    state = convergence(log)
+    assert state.timesteps == 10000 and state.earlier == pytest.approx(0.5) and state.later == pytest.approx(0.7)
+    assert not state.converged and state.moved == pytest.approx(0.2)
+
+
+def test_experiment_trains_in_rounds_evaluates_and_tabulates(tmp_path):
+    from road_policy_node.experiment import ExperimentConfig, run_experiment
+
+    config = ExperimentConfig(scenario="roundabout", seeds=1, steps=64, max_steps=128, step_increment=64,
+                              episodes=2, parallel=2, sims=1, core="fast", backend="rules", n_steps=64,
+                              seed_pool=20)
+    table = run_experiment(config, tmp_path)
+    for reward in ("road", "baseline"):
+        run = tmp_path / "runs" / f"{reward}_s0"
+        record = json.loads((run / "convergence.json").read_text())
+        trained = json.loads((run / "manifest.json").read_text())["timesteps"]
+        # A run that had not settled got another round, up to the cap; only a settled one stopped early.
+        assert trained in (64, 128) and record["timesteps"] <= trained
+        assert record["converged"] or trained == 128
+        assert trained == 128 or record["converged"]
+        evaluation = json.loads((run / "evaluation.json").read_text())
+        assert evaluation["episodes"] == 2 and evaluation["policy_timesteps"] == trained
+        config_json = json.loads((run / "config.json").read_text())
+        assert config_json["seed_pool"] == 20 and config_json["policy_net"] == "attention"
+    text = table.read_text()
+    assert "Welch p" in text and "converged" in text and (tmp_path / "convergence.png").stat().st_size > 0

@@ -38,7 +38,9 @@ def test_lambda_weights_the_responsibility_penalty():
 def test_arrival_and_early_termination():
     assert reward_terms(terms(arrived=True), "arrival", None, RewardConfig())["arrival"] == 40.0
     assert reward_terms(terms(off_road=True), "off_road", None, RewardConfig())["early_termination"] == -20.0
-    assert reward_terms(terms(off_route=True), None, None, RewardConfig())["early_termination"] == -20.0
+    assert reward_terms(terms(off_route=True), "off_route", None, RewardConfig())["early_termination"] == -20.0
+    # Charged on the step that ends the episode, not on every step the flag is up.
+    assert reward_terms(terms(off_route=True), None, None, RewardConfig())["early_termination"] == 0.0
 
 
 def test_road_mode_crash_without_a_verdict_is_an_error():

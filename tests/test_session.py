@@ -252,3 +252,50 @@ def test_collision_parties_carry_their_lanes_stream_and_join_time():
     assert other["stream"] == "ring:1" and other["joined_stream_s"] is None
     assert payload["layout"]["ring"]["lane_radii_m"] == [20.0, 24.0]
     assert payload["impact"]["other_part"] == "front" and payload["track_frame_s"] == pytest.approx(1 / 15)
+
+
+def test_leaving_the_route_ends_the_episode_once_with_the_early_termination_penalty():
+    from road_policy_node.reward import RewardConfig, reward_terms
+
+    session = SimSession(SimConfig(scenario="roundabout", core="fast"))
+    session.reset(0)
+    ego, network = session.env.vehicle, session.env.road.network
+    # The west entry is on no route of an ego coming from the south: put the ego there, as if it
+    # had left its route, and let it drive on.
+    lane = network.get_lane(("wer", "wes", 0))
+    ego.position, ego.heading = lane.position(20.0, 0.0), lane.heading_at(20.0)
+    ego.lane_index = ego.target_lane_index = ("wer", "wes", 0)
+    ego.lane = lane
+    result = session.step(session.action_names.index("IDLE"))
+    assert result.observation["outcome"] == "off_route" and result.observation["terminated"]
+    assert result.episode_end["outcome"] == "off_route"
+    terms = reward_terms(result.observation["reward_terms"], "off_route", None, RewardConfig())
+    assert terms["early_termination"] == -20.0
+    with pytest.raises(EpisodeOver):
+        session.step(0)
+
+
+@pytest.mark.parametrize("scenario", ["roundabout", "intersection"])
+def test_following_the_route_through_merges_is_never_off_route(scenario):
+    # highway-env's lane_index is the closest lane: at a merge it names the ring segment before the
+    # merge point. Random drivers follow their route (the controller does); none may end off-route.
+    session = SimSession(SimConfig(scenario=scenario, core="fast"))
+    rng = np.random.default_rng(0)
+    outcomes = []
+    for episode in range(25):
+        result = session.reset(episode)
+        while result.episode_end is None:
+            result = session.step(int(rng.integers(0, session.action_count)))
+            # (An arriving ego may be past the route's last lane on its final step: arrival wins.)
+            assert not result.observation["reward_terms"]["off_route"] or result.observation["outcome"] is not None
+        outcomes.append(result.episode_end["outcome"])
+    assert "off_route" not in outcomes and "arrival" in outcomes
+
+
+def test_a_seed_pool_draws_every_episode_from_its_scenarios():
+    session = SimSession(SimConfig(scenario="roundabout", core="fast", seed_pool=3, seed_pool_start=5))
+    seeds = {session.reset(episode).observation["seed"] for episode in range(12)}
+    assert seeds == {5, 6, 7}
+    assert SimSession(SimConfig(scenario="roundabout", core="fast")).reset(0).observation["seed"] > 2005
+    with pytest.raises(ValueError, match="seed_pool"):
+        SimSession(SimConfig(seed_pool=-1))

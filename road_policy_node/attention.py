@@ -1,0 +1,113 @@
+"""Ego-attention over the Kinematics table (Leurent & Mercat 2019, "Social Attention for
+Autonomous Decision-Making in Dense Traffic"), as an SB3 features extractor.
+
+Why attention: the right-of-way is a relation between the ego and *one* other vehicle (the one
+coming from the right, the one already circulating). A flat MLP over 15 x 7 numbers has to learn
+that relation once per row slot, and the slot a vehicle lands in changes with distance order; an
+attention layer scores every vehicle with the same weights and lets the ego's query pick the one
+that matters, whatever its slot. Empty rows (presence 0) are masked out, so the number of
+vehicles does not change what the ego sees.
+
+What each vehicle's token holds (all from the simulator's normalised Kinematics rows, so the
+message on ``road/observation`` stays highway-env's table):
+
+- presence, absolute position and velocity, heading as cos/sin: where on the map it is, which
+  arm it is on and where it is going (priority at the intersection is a property of the road);
+- position and velocity relative to the ego, rotated into the ego's heading frame: ahead/behind,
+  left/right and closing speed read the same on every arm.
+
+The ego's own token is the query; keys and values come from every present vehicle, the ego
+included (an empty junction then attends to the ego itself). The attended vector and the ego's
+embedding are averaged, as in the paper, and decoded into the features the policy and value heads
+share.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import torch
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+from torch import nn
+
+POLICY_NETS = ("attention", "mlp")
+REQUIRED_FEATURES = ("presence", "x", "y", "vx", "vy", "cos_h", "sin_h")
+"""The Kinematics columns the extractor reads (road_sim_node.envs.KINEMATICS_OBSERVATION)."""
+TOKEN_SIZE = 11
+"""presence, x, y, vx, vy, cos_h, sin_h, and ego-frame dx, dy, dvx, dvy."""
+
+
+def vehicle_tokens(table: torch.Tensor, features: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
+    """Tokens (batch, vehicles, TOKEN_SIZE) and presence mask (batch, vehicles) of a Kinematics table.
+
+    Row 0 is the ego (highway-env's convention). Positions and velocities share one scale per pair
+    (x/y, vx/vy) in the simulator's normalisation, so rotating the normalised differences is the
+    same as rotating metres and normalising afterwards.
+    """
+    column = {name: table[..., features.index(name)] for name in REQUIRED_FEATURES}
+    ego = {name: value[:, :1] for name, value in column.items()}
+    dx, dy = column["x"] - ego["x"], column["y"] - ego["y"]
+    dvx, dvy = column["vx"] - ego["vx"], column["vy"] - ego["vy"]
+    cos_e, sin_e = ego["cos_h"], ego["sin_h"]
+
+    def ego_frame(a, b):
+        return a * cos_e + b * sin_e, -a * sin_e + b * cos_e
+
+    forward, left = ego_frame(dx, dy)
+    closing_forward, closing_left = ego_frame(dvx, dvy)
+    presence = column["presence"] > 0.5
+    presence = presence.clone()
+    presence[:, 0] = True  # the ego is always there, even if a table came with a zero in its slot
+    tokens = torch.stack([column[name] for name in REQUIRED_FEATURES]
+                         + [forward, left, closing_forward, closing_left], dim=-1)
+    return tokens * presence.unsqueeze(-1), presence
+
+
+class EgoAttentionExtractor(BaseFeaturesExtractor):
+    """Flat Kinematics vector -> ``features_dim`` features through one ego-attention layer."""
+
+    def __init__(self, observation_space: gym.spaces.Box, vehicles: int, features: list[str],
+                 embed_dim: int = 64, heads: int = 2, features_dim: int = 64):
+        missing = [name for name in REQUIRED_FEATURES if name not in features]
+        if missing:
+            raise ValueError(f"the ego-attention policy needs Kinematics features {missing}; the observation has {features}")
+        size = int(observation_space.shape[0])
+        if size != vehicles * len(features):
+            raise ValueError(f"observation of {size} values is not {vehicles} vehicles x {len(features)} features")
+        if embed_dim % heads:
+            raise ValueError(f"embed_dim {embed_dim} is not divisible by heads {heads}")
+        super().__init__(observation_space, features_dim)
+        self.vehicles, self.features = int(vehicles), list(features)
+        self.encoder = nn.Sequential(nn.Linear(TOKEN_SIZE, embed_dim), nn.ReLU(), nn.Linear(embed_dim, embed_dim), nn.ReLU())
+        self.attention = nn.MultiheadAttention(embed_dim, heads, batch_first=True)
+        self.decoder = nn.Sequential(nn.Linear(embed_dim, features_dim), nn.ReLU())
+
+    def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        table = observations.reshape(observations.shape[0], self.vehicles, len(self.features))
+        tokens, presence = vehicle_tokens(table, self.features)
+        embedded = self.encoder(tokens)
+        ego = embedded[:, :1]
+        attended, _ = self.attention(ego, embedded, embedded, key_padding_mask=~presence, need_weights=False)
+        return self.decoder(((attended + ego) / 2).squeeze(1))
+
+    def attention_weights(self, observations: torch.Tensor) -> torch.Tensor:
+        """(batch, vehicles) attention of the ego on each row, averaged over heads: for figures."""
+        table = observations.reshape(observations.shape[0], self.vehicles, len(self.features))
+        tokens, presence = vehicle_tokens(table, self.features)
+        embedded = self.encoder(tokens)
+        _, weights = self.attention(embedded[:, :1], embedded, embedded, key_padding_mask=~presence,
+                                    need_weights=True, average_attn_weights=True)
+        return weights.squeeze(1)
+
+
+def policy_kwargs(policy_net: str, net_arch: list, vehicles: int, features: list[str]) -> dict:
+    """``policy_kwargs`` of SB3's ActorCriticPolicy for ``policy_net`` (attention | mlp).
+
+    Plain types only besides the class, so the same dict rebuilds a saved policy (policy_io).
+    """
+    if policy_net not in POLICY_NETS:
+        raise ValueError(f"policy_net must be one of {POLICY_NETS}, got {policy_net!r}")
+    kwargs = {"net_arch": dict(net_arch) if isinstance(net_arch, dict) else list(net_arch)}
+    if policy_net == "attention":
+        kwargs.update(features_extractor_class=EgoAttentionExtractor,
+                      features_extractor_kwargs={"vehicles": int(vehicles), "features": list(features)})
+    return kwargs

@@ -9,12 +9,20 @@ message is caught at both ends. Errors carry the JSON path of the offending fiel
 Validation runs twice per message on the graph's hot path, so valid messages are checked with the
 compiled (Rust) validator; only a message that fails is re-checked with the Python ``jsonschema``
 validator, whose error objects give the field path and reason.
+
+:func:`decode` raises nothing but :class:`MessageError`, whatever it is given: a payload over the
+topic's size limit is refused unread, nesting deeper than :data:`MAX_DEPTH` and strings that are
+not Unicode (lone surrogates, which JSON's ``\\u`` escapes can spell) are refused before the
+validators see them, a number where the schema says integer must be written as one (``5``, not
+``5.0``: JSON Schema calls 5.0 an integer, Python code indexing or formatting with it does not),
+and a validator that fails on its own is a rejection too.
 """
 
 from __future__ import annotations
 
 import functools
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -25,6 +33,10 @@ from referencing import Registry, Resource
 
 SCHEMA_DIR = Path(__file__).resolve().parent / "schemas"
 SCHEMA_VERSION = 1
+MAX_DEPTH = 32
+"""Deepest nesting of arrays and objects accepted; ROAD's own messages nest at most 6 deep."""
+STRICT_INTEGER = "roadStrictInteger"
+"""Keyword added (in memory) beside every ``"type": "integer"`` of the schemas: no floats there."""
 
 
 @dataclass
@@ -39,10 +51,45 @@ class MessageError(ValueError):
         return f"{self.schema}: {self.field}: {self.reason}"
 
 
+def _strict_integers(node: Any) -> Any:
+    """The schema with :data:`STRICT_INTEGER` beside each integer type (files stay standard)."""
+    if isinstance(node, dict):
+        out = {key: _strict_integers(value) for key, value in node.items()}
+        kind = node.get("type")
+        if kind == "integer" or (isinstance(kind, list) and "integer" in kind):
+            out[STRICT_INTEGER] = True
+        return out
+    if isinstance(node, list):
+        return [_strict_integers(item) for item in node]
+    return node
+
+
+@functools.cache
 def _schema_files() -> dict[str, dict]:
     """$id -> schema document, for every file in schemas/."""
-    documents = [json.loads(p.read_text()) for p in sorted(SCHEMA_DIR.glob("*.schema.json"))]
+    documents = [_strict_integers(json.loads(p.read_text())) for p in sorted(SCHEMA_DIR.glob("*.schema.json"))]
     return {document["$id"]: document for document in documents}
+
+
+def _is_strict_integer(instance: Any) -> bool:
+    return not isinstance(instance, float)
+
+
+class _StrictIntegerKeyword:
+    """jsonschema_rs custom keyword: an integer field must not hold a float (5.0)."""
+
+    def __init__(self, parent_schema, value, schema_path):
+        self.enabled = bool(value)
+
+    def validate(self, instance) -> None:
+        if self.enabled and not _is_strict_integer(instance):
+            raise ValueError(f"{instance!r} is not an integer literal (write {int(instance)})"
+                             if float(instance).is_integer() else f"{instance!r} is not an integer")
+
+
+def _strict_integer_check(validator, enabled, instance, schema):
+    if enabled and isinstance(instance, float):
+        yield jsonschema.ValidationError(f"{instance!r} is not an integer literal")
 
 
 def schema_uri(schema_name: str) -> str:
@@ -69,16 +116,21 @@ def _schema(schema_name: str) -> dict:
     return documents[uri]
 
 
+_StrictValidator = jsonschema.validators.extend(jsonschema.Draft202012Validator,
+                                               validators={STRICT_INTEGER: _strict_integer_check})
+
+
 @functools.cache
 def _validator(schema_name: str) -> jsonschema.protocols.Validator:
     schema = _schema(schema_name)
     jsonschema.Draft202012Validator.check_schema(schema)
-    return jsonschema.Draft202012Validator(schema, registry=_registry())
+    return _StrictValidator(schema, registry=_registry())
 
 
 @functools.cache
 def _fast_validator(schema_name: str):
-    return jsonschema_rs.validator_for(_schema(schema_name), registry=_fast_registry())
+    return jsonschema_rs.validator_for(_schema(schema_name), registry=_fast_registry(),
+                                       keywords={STRICT_INTEGER: _StrictIntegerKeyword})
 
 
 def schema_names() -> list[str]:
@@ -100,9 +152,15 @@ def validate(payload: Any, schema_id: str) -> None:
     named = payload.get("schema")
     if named != schema_id:
         raise MessageError(schema_id, "$.schema", f"expected {schema_id!r}, got {named!r}")
-    if _fast_validator(schema_id).is_valid(payload):
-        return
-    errors = sorted(_validator(schema_id).iter_errors(payload), key=lambda e: list(e.absolute_path))
+    try:
+        if _fast_validator(schema_id).is_valid(payload):
+            return
+    except Exception:  # noqa: BLE001 - a validator's own failure on odd input: let the reference one judge
+        pass
+    try:
+        errors = sorted(_validator(schema_id).iter_errors(payload), key=lambda e: list(e.absolute_path))
+    except Exception as exc:  # noqa: BLE001 - whatever the validator trips on is a rejection, not a crash
+        raise MessageError(schema_id, "$", f"the payload made the validator fail ({type(exc).__name__}: {str(exc)[:200]})") from exc
     if not errors:  # the two validators disagree: trust neither silently
         raise MessageError(schema_id, "$", "rejected by the compiled validator; the reference validator found no error")
     # The deepest error is the most specific one (oneOf/if-then wrap their causes).
@@ -112,6 +170,13 @@ def validate(payload: Any, schema_id: str) -> None:
 
 def _reject_non_finite(value: str) -> float:
     raise ValueError(f"non-finite number {value} is not valid JSON")
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if math.isinf(value):  # 1e400 is valid JSON text, but no number ROAD can compute with
+        raise ValueError(f"number {text[:40]} is out of the range of a double")
+    return value
 
 
 def encode(schema_id: str, payload: dict) -> str:
@@ -125,11 +190,55 @@ def encode(schema_id: str, payload: dict) -> str:
     return text
 
 
-def decode(text: str, schema_id: str) -> dict:
-    """Parse and validate one received payload; raise :class:`MessageError` naming the bad field."""
+def _path(parts: list) -> str:
+    return "$" + "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in parts)
+
+
+def check_structure(payload: Any, schema_id: str) -> None:
+    """Refuse nesting deeper than :data:`MAX_DEPTH` and strings (keys included) that are not Unicode."""
+    stack = [(payload, [])]
+    while stack:
+        value, parts = stack.pop()
+        if len(parts) > MAX_DEPTH:
+            raise MessageError(schema_id, _path(parts[:MAX_DEPTH]), f"nested deeper than {MAX_DEPTH} levels")
+        if isinstance(value, dict):
+            for key, item in value.items():
+                _check_text(key, schema_id, parts, is_key=True)
+                stack.append((item, parts + [key]))
+        elif isinstance(value, list):
+            stack.extend((item, parts + [index]) for index, item in enumerate(value))
+        elif isinstance(value, str):
+            _check_text(value, schema_id, parts)
+
+
+def _check_text(text: str, schema_id: str, parts: list, is_key: bool = False) -> None:
     try:
-        payload = json.loads(text, parse_constant=_reject_non_finite)
+        text.encode("utf-8")
+    except UnicodeEncodeError as exc:
+        where = _path(parts + [text.encode("utf-8", "backslashreplace").decode()]) if is_key else _path(parts)
+        raise MessageError(schema_id, where, f"not valid Unicode ({exc.reason} at character {exc.start})") from None
+
+
+def decode(text: Any, schema_id: str, max_bytes: int = 0) -> dict:
+    """Parse and validate one received payload; raise :class:`MessageError` naming the bad field.
+
+    ``max_bytes`` (the topic's limit; 0 for none) is checked before anything is parsed.
+    """
+    if not isinstance(text, str):
+        raise MessageError(schema_id, "$", f"expected JSON text, got {type(text).__name__}")
+    if max_bytes and len(text) > max_bytes // 4:  # a character is 1 to 4 bytes in UTF-8
+        size = len(text.encode("utf-8", "surrogatepass"))
+        if size > max_bytes:
+            raise MessageError(schema_id, "$", f"payload of {size} bytes is over the topic's limit of {max_bytes}")
+    try:
+        payload = json.loads(text, parse_constant=_reject_non_finite, parse_float=_finite_float)
+    except RecursionError:
+        raise MessageError(schema_id, "$", f"nested deeper than {MAX_DEPTH} levels") from None
     except (ValueError, TypeError) as exc:
-        raise MessageError(schema_id, "$", f"not valid JSON: {exc}") from exc
+        raise MessageError(schema_id, "$", f"not valid JSON: {str(exc)[:200]}") from exc
+    # Cheap tests on the text spare most messages the walk: fewer brackets than MAX_DEPTH cannot
+    # nest deeper, and only a \\u escape can put a lone surrogate into a str decoded from UTF-8.
+    if text.count("[") + text.count("{") > MAX_DEPTH or "\\u" in text:
+        check_structure(payload, schema_id)
     validate(payload, schema_id)
     return payload

@@ -22,15 +22,19 @@ class Topic:
     """RELIABLE (events) or BEST_EFFORT (frames)."""
     depth: int
     """History depth of the QoS profile."""
+    max_bytes: int = 0
+    """Largest payload a receiver parses (JSON topics; bigger ones are rejected unread). Sized at
+    about 20x the largest message ROAD itself sends on the topic."""
 
 
-ACTION = Topic("road/policy/action", "std_msgs/msg/String", "road/action", True, 10)
+KIB = 1024
+ACTION = Topic("road/policy/action", "std_msgs/msg/String", "road/action", True, 10, 4 * KIB)
 BEV = Topic("road/sim/bev", "sensor_msgs/msg/Image", None, True, 4)
-OBSERVATION = Topic("road/sim/observation", "std_msgs/msg/String", "road/observation", True, 10)
-COLLISION = Topic("road/sim/collision", "std_msgs/msg/String", "road/collision", True, 50)
-EPISODE = Topic("road/sim/episode", "std_msgs/msg/String", "road/episode", True, 50)
+OBSERVATION = Topic("road/sim/observation", "std_msgs/msg/String", "road/observation", True, 10, 64 * KIB)
+COLLISION = Topic("road/sim/collision", "std_msgs/msg/String", "road/collision", True, 50, 256 * KIB)
+EPISODE = Topic("road/sim/episode", "std_msgs/msg/String", "road/episode", True, 50, 16 * KIB)
 LIABILITY = Topic("road/judge/liability", "std_msgs/msg/Float32", None, True, 50)
-VERDICT = Topic("road/judge/verdict", "std_msgs/msg/String", "road/verdict", True, 50)
-DIAGNOSTICS = Topic("road/diagnostics", "std_msgs/msg/String", "road/diagnostic", True, 100)
+VERDICT = Topic("road/judge/verdict", "std_msgs/msg/String", "road/verdict", True, 50, 256 * KIB)
+DIAGNOSTICS = Topic("road/diagnostics", "std_msgs/msg/String", "road/diagnostic", True, 100, 16 * KIB)
 
 ALL = (ACTION, BEV, OBSERVATION, COLLISION, EPISODE, LIABILITY, VERDICT, DIAGNOSTICS)

@@ -69,7 +69,7 @@ class JudgeNode(Node):
         self.pending: list[tuple[float, dict]] = []
         self.verdicts = 0
         self.errors = 0
-        self.create_subscription(Image, topics.BEV.name, self.on_frame, qos(topics.BEV))
+        self.gate.subscribe(topics.BEV, self.on_frame)
         self.gate.subscribe(topics.COLLISION, self.on_collision)
         self.create_timer(0.02, self._expire_pending)
         self.get_logger().info(f"judge ready: backend {backend}")

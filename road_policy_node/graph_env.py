@@ -156,10 +156,14 @@ class SimLink:
         reason = verdict["error"] if verdict else f"no verdict within {self.verdict_timeout_s}s"
         collision = self.collisions.get(collision_id) if collision_id else None
         if self.fallback == "rules" and self.rule_judge is not None and collision is not None:
-            fields = self.rule_judge.judge(collision).verdict_fields()
-            self.node.get_logger().warning(f"{collision_id}: {reason}; using the rule backend "
-                                           f"({fields['liability_class']}); fallbacks so far: {self.fallbacks}")
-            return fields["liability_ratio"], {"backend": "rules", **fields}, "rules-fallback"
+            try:
+                fields = self.rule_judge.judge(collision).verdict_fields()
+            except Exception as exc:  # noqa: BLE001 - undetermined (AHP Art. 67) or a KG failure: no ratio
+                reason = f"{reason}; the rule backend gave none either ({type(exc).__name__}: {str(exc)[:200]})"
+            else:
+                self.node.get_logger().warning(f"{collision_id}: {reason}; using the rule backend "
+                                               f"({fields['liability_class']}); fallbacks so far: {self.fallbacks}")
+                return fields["liability_ratio"], {"backend": "rules", **fields}, "rules-fallback"
         self.node.get_logger().warning(f"{collision_id}: {reason}; using the baseline penalty "
                                        f"(ratio 1); fallbacks so far: {self.fallbacks}")
         return 1.0, None, "baseline-fallback"

@@ -69,3 +69,72 @@ def collision_payload():
     session = SimSession(SimConfig(scenario="intersection", seed=3))
     collision, _ = drive_until_collision(session, "FASTER")
     return {"schema": "road/collision", "version": 1, **collision}
+
+
+# --- inputs that once killed nodes (issue 17): each is a MessageError naming the field -------------
+def _valid(collision_payload):
+    return {
+        "road/action": codec.encode("road/action", action()),
+        "road/collision": json.dumps(collision_payload),
+    }
+
+
+@pytest.mark.parametrize("text, field, reason", [
+    ("[" * 2000 + "]" * 2000, "$", "nested deeper than 32"),
+    ('{"schema": "road/action", "version": 1, "command": "step", "episode": 0, "step": 0, "action": 1, "x": '
+     + "[" * 40 + "]" * 40 + "}", "$.x" + "[0]" * 31, "nested deeper than 32"),
+    ('{"schema": "road/action", "version": 1, "command": "step", "episode": 0, "step": 0, "action": 1.0}', "$.action",
+     "not an integer literal"),
+    ('{"schema": "road/action", "version": 1, "command": "st\\ud800ep", "episode": 0, "step": 0, "action": 1}', "$.command",
+     "not valid Unicode"),
+    ('{"schema": "road/action", "version": 1, "command": "step", "episode": 0, "step": 0, "action": 1e400}', "$",
+     "out of the range of a double"),
+    ('{"schema": "road/action", "version": 1, "command": "step", "episode": 0, "step": 0, "action": 1, "pad": "'
+     + "x" * 5000 + '"}', "$", "over the topic's limit of 4096"),
+])
+def test_hostile_payloads_are_rejected_by_name(text, field, reason):
+    with pytest.raises(MessageError) as caught:
+        codec.decode(text, "road/action", max_bytes=4096)
+    assert caught.value.field == field and reason in caught.value.reason
+
+
+def test_integer_fields_refuse_floats_deep_in_a_collision(collision_payload):
+    bad = json.loads(json.dumps(collision_payload))
+    bad["bev_stamp"]["nanosec"] = 5.0
+    with pytest.raises(MessageError) as caught:
+        codec.decode(json.dumps(bad), "road/collision")
+    assert caught.value.field == "$.bev_stamp.nanosec" and "integer literal" in caught.value.reason
+    bad = json.loads(json.dumps(collision_payload))
+    bad["collision_id"] = "\ud800"
+    with pytest.raises(MessageError, match="not valid Unicode"):
+        codec.decode(json.dumps(bad), "road/collision")
+
+
+def _mutations(rng, value, depth=0):
+    """A payload with one value somewhere replaced by something hostile."""
+    hostile = [None, True, 5.0, -1, 2**70, "", "\ud800", "x" * 300, [], {}, [[[[]]]], {"": {"": None}}, 1e308, -0.0]
+    if isinstance(value, dict) and value and rng.random() < 0.8:
+        key = rng.choice(sorted(value))
+        return {**value, key: _mutations(rng, value[key], depth + 1)}
+    if isinstance(value, list) and value and rng.random() < 0.8:
+        index = rng.randrange(len(value))
+        return value[:index] + [_mutations(rng, value[index], depth + 1)] + value[index + 1:]
+    return rng.choice(hostile)
+
+
+def test_fuzzed_payloads_raise_nothing_but_message_errors(collision_payload):
+    import random
+
+    rng = random.Random(17)
+    accepted = rejected = 0
+    for schema, text in _valid(collision_payload).items():
+        base = json.loads(text)
+        for _ in range(300):
+            mutated = json.dumps(_mutations(rng, base), ensure_ascii=True)
+            try:
+                codec.decode(mutated, schema, max_bytes=256 * 1024)
+                accepted += 1
+            except MessageError:
+                rejected += 1
+    # Nothing else was raised; and the mutations did reach the validators' rejections.
+    assert rejected > 300 and accepted + rejected == 600

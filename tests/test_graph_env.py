@@ -81,3 +81,20 @@ def test_policy_file_errors_name_the_file(tmp_path):
     corrupt.write_bytes(b"not a torch file")
     with pytest.raises(PolicyFileError, match="corrupt.pt is not a readable torch file"):
         load_policy(corrupt)
+
+
+def test_an_undetermined_rule_fallback_costs_the_baseline_penalty_not_the_run(ros_context):
+    from kg.judge import VerdictUndetermined
+    from road_policy_node.graph_env import SimLink
+
+    class UndeterminedRules:
+        def judge(self, collision):
+            raise VerdictUndetermined("the basic facts cannot be established")
+
+    link = SimLink(ros_context, "/undetermined", RewardConfig(mode="road"), 0.1, "rules", UndeterminedRules())
+    try:
+        link.collisions["c/1"] = {"collision_id": "c/1"}
+        ratio, verdict, source = link._crash_liability("c/1")
+        assert (ratio, verdict, source) == (1.0, None, "baseline-fallback") and link.fallbacks == 1
+    finally:
+        link.close()

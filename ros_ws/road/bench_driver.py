@@ -23,7 +23,7 @@ class BenchDriver(Node):
         self.action_pub = self.gate.publisher(topics.ACTION)
         self.gate.subscribe(topics.OBSERVATION, self.on_observation)
         self.gate.subscribe(topics.COLLISION, self.on_collision)
-        self.create_subscription(Image, topics.BEV.name, self.on_frame, qos(topics.BEV))
+        self.gate.subscribe(topics.BEV, self.on_frame)
         self.frames: set = set()
         self.collisions: set = set()
         self.pending: dict | None = None

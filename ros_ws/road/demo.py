@@ -74,7 +74,7 @@ class DemoMonitor(Node):
         self.waiting: list[tuple[float, dict]] = []
         self.episodes: list[dict] = []
         self.printed = 0
-        self.create_subscription(Image, topics.BEV.name, self.on_frame, qos(topics.BEV))
+        self.gate.subscribe(topics.BEV, self.on_frame)
         self.gate.subscribe(topics.COLLISION, self.on_collision)
         self.gate.subscribe(topics.VERDICT, lambda v: self.verdicts.__setitem__(v["collision_id"], v))
         self.gate.subscribe(topics.EPISODE, lambda e: self.waiting.append((time.monotonic(), e)))

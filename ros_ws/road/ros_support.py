@@ -1,11 +1,16 @@
 """What every ROAD node shares: QoS per topic, JSON publish/receive through the one codec, images.
 
 A received message that fails validation is logged with its field path and reason, counted, and
-announced on ``/road/diagnostics``; the callback that asked for it gets ``None`` and the node keeps
-running.
+announced on ``/road/diagnostics``; the callback that asked for it never sees it and the node keeps
+running. A callback that raises on a message that passed validation is handled the same way (the
+message is counted as rejected with the exception as the reason): no message ends a node. Warnings
+are rate-limited and quote at most :data:`QUOTE_CHARS` characters of a payload, so a flood of bad
+messages cannot fill a disk with logs.
 """
 
 from __future__ import annotations
+
+import time
 
 import numpy as np
 from rclpy.node import Node
@@ -17,6 +22,20 @@ from msgs_json import codec, topics
 from msgs_json.codec import MessageError
 
 MESSAGE_CLASSES = {"std_msgs/msg/String": String, "std_msgs/msg/Float32": Float32, "sensor_msgs/msg/Image": Image}
+QUOTE_CHARS = 200
+"""How much of a rejected payload (or reason) a log line or diagnostic quotes."""
+WARN_EVERY_S = 1.0
+"""At most one rejection warning per topic and node in this interval; the rest are counted."""
+
+
+def quote(text, limit: int = QUOTE_CHARS) -> str:
+    """``text`` cut to ``limit`` characters for a log line, marking the cut; never raises."""
+    try:
+        text = str(text)
+    except Exception:  # noqa: BLE001 - a __str__ that raises must not take the node with it
+        return "<unprintable>"
+    text = text.encode("utf-8", "backslashreplace").decode("utf-8")
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
 
 
 def qos(topic: topics.Topic) -> QoSProfile:
@@ -25,38 +44,61 @@ def qos(topic: topics.Topic) -> QoSProfile:
 
 
 class MessageGate:
-    """Validates JSON payloads in and out of one node, and accounts for rejections."""
+    """Validates JSON payloads in and out of one node, guards its callbacks, accounts for rejections."""
 
     def __init__(self, node: Node):
         self.node = node
         self.rejected: dict[str, int] = {}
+        self.last_rejection: dict[str, str] = {}
+        self._last_warning: dict[str, float] = {}
         self._diagnostics = node.create_publisher(String, topics.DIAGNOSTICS.name, qos(topics.DIAGNOSTICS))
 
     def publisher(self, topic: topics.Topic):
         return self.node.create_publisher(MESSAGE_CLASSES[topic.msg_type], topic.name, qos(topic))
 
     def subscribe(self, topic: topics.Topic, callback):
-        """Subscribe ``callback(payload: dict)`` to a JSON topic; invalid messages never reach it."""
-        def receive(msg: String) -> None:
+        """Subscribe ``callback`` to ``topic``: a JSON topic's callback gets the validated payload
+        (invalid messages never reach it), any other topic's gets the message. Whatever the
+        callback raises is a rejection of that message, not the end of the node."""
+        if topic.schema is None:
+            def receive(msg) -> None:
+                self._guarded(topic, callback, msg, msg)
+            return self.node.create_subscription(MESSAGE_CLASSES[topic.msg_type], topic.name, receive, qos(topic))
+
+        def receive_json(msg: String) -> None:
             payload = self.decode(topic, msg.data)
             if payload is not None:
-                callback(payload)
-        return self.node.create_subscription(String, topic.name, receive, qos(topic))
+                self._guarded(topic, callback, payload, msg.data)
+        return self.node.create_subscription(String, topic.name, receive_json, qos(topic))
 
-    def decode(self, topic: topics.Topic, text: str) -> dict | None:
+    def _guarded(self, topic: topics.Topic, callback, argument, raw) -> None:
         try:
-            return codec.decode(text, topic.schema)
+            callback(argument)
+        except Exception as exc:  # noqa: BLE001 - one message must not end the node; the reason is logged
+            self.reject(topic.name, "$", f"the node could not use it: {type(exc).__name__}: {quote(exc)}",
+                        payload=raw if isinstance(raw, str) else None)
+
+    def decode(self, topic: topics.Topic, text) -> dict | None:
+        try:
+            return codec.decode(text, topic.schema, topic.max_bytes)
         except MessageError as error:
-            self.reject(topic.name, error.field, error.reason)
+            self.reject(topic.name, error.field, error.reason, payload=text if isinstance(text, str) else None)
             return None
 
-    def reject(self, topic_name: str, field: str, reason: str) -> None:
-        """Log, count and announce one rejected message."""
+    def reject(self, topic_name: str, field: str, reason: str, payload: str | None = None) -> None:
+        """Log (rate-limited), count and announce one rejected message."""
         resolved = self.node.resolve_topic_name(topic_name)
         total = self.rejected[resolved] = self.rejected.get(resolved, 0) + 1
-        self.node.get_logger().warning(f"rejected message on {resolved}: {field}: {reason} (rejected so far: {total})")
+        field, reason = quote(field), quote(reason, 2 * QUOTE_CHARS)
+        self.last_rejection[resolved] = f"{field}: {reason}"
+        now = time.monotonic()
+        if now - self._last_warning.get(resolved, -WARN_EVERY_S) >= WARN_EVERY_S:
+            self._last_warning[resolved] = now
+            quoted = f"; payload {quote(payload)}" if payload is not None else ""
+            self.node.get_logger().warning(f"rejected message on {resolved}: {field}: {reason} "
+                                           f"(rejected so far: {total}){quoted}")
         diagnostic = {"node": self.node.get_fully_qualified_name(), "topic": resolved, "field": field,
-                      "reason": reason[:500], "rejected_total": total}
+                      "reason": reason, "rejected_total": total}
         self._diagnostics.publish(String(data=codec.encode(topics.DIAGNOSTICS.schema, diagnostic)))
 
     @staticmethod

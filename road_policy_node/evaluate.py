@@ -100,6 +100,8 @@ def evaluate(policy: str, scenario: str, episodes: int, seed: int = 1000, sims: 
 
     from road_policy_node.train import SimulatorProcesses, TrainConfig, build_graph_env
 
+    if episodes < 1 or sims < 1:
+        raise ValueError(f"episodes={episodes} and sims={sims} are invalid: expected both >= 1")
     actor = _Actor(policy, seed)
     if actor.scenario() not in (None, scenario):
         raise ValueError(f"policy {policy} was trained on {actor.scenario()}, not {scenario}")

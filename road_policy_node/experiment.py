@@ -93,6 +93,19 @@ class ExperimentConfig:
     eval_seed: int = 5000
     """Base seed of the evaluation's episodes (32-bit seeds; outside the pool, see SimConfig.seed_pool)."""
 
+    def validate(self) -> None:
+        checks = [
+            (self.seeds >= 1, "seeds", ">= 1"), (self.steps >= 1, "steps", ">= 1"),
+            (self.max_steps >= self.steps, "max_steps", f">= steps ({self.steps})"),
+            (self.step_increment >= 1, "step_increment", ">= 1"), (self.episodes >= 1, "episodes", ">= 1"),
+            (self.parallel >= 1, "parallel", ">= 1"), (1 <= self.sims <= 16, "sims", "in [1, 16]"),
+            (self.n_steps >= 2 and self.n_steps % self.sims == 0, "n_steps", f">= 2 and divisible by sims ({self.sims})"),
+            (self.seed_pool >= 0 and self.seed_pool_start >= 0 and self.eval_seed >= 0, "seed_pool", "seeds >= 0"),
+        ]
+        for ok, name, expected in checks:
+            if not ok:
+                raise ValueError(f"{name}={getattr(self, name)!r} is invalid: expected {expected}")
+
 
 def _train_command(config: ExperimentConfig, reward: str, seed: int, steps: int, run_dir: Path) -> list[str]:
     return [sys.executable, "-m", "road.cli", "policy", "train", "--scenario", config.scenario, "--reward", reward,
@@ -146,6 +159,7 @@ def train_to_convergence(config: ExperimentConfig, out: Path) -> dict:
 
 
 def run_experiment(config: ExperimentConfig, out: Path) -> Path:
+    config.validate()
     records = train_to_convergence(config, out)
     road = [sys.executable, "-m", "road.cli"]
     eval_commands = []

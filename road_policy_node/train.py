@@ -75,6 +75,33 @@ class TrainConfig:
     """Rule backend's knowledge graph: '' embedded FalkorDB, bolt://..., or 'memory' (no server; for
     several training processes at once, since the embedded server's directory has one owner)."""
 
+    def validate(self) -> None:
+        """ValueError naming the first field out of its range."""
+        from road_policy_node.attention import POLICY_NETS
+
+        checks = [
+            (self.scenario in ("intersection", "roundabout"), "scenario", "intersection or roundabout"),
+            (self.reward in ("road", "baseline"), "reward", "road or baseline"),
+            (self.policy_net in POLICY_NETS, "policy_net", f"one of {POLICY_NETS}"),
+            (self.backend in ("auto", "vit", "rules"), "backend", "auto, vit or rules"),
+            (self.core in ("stock", "fast"), "core", "stock or fast"),
+            (self.total_steps >= 1, "total_steps", ">= 1"),
+            (1 <= self.sims <= 16, "sims", "in [1, 16]"),
+            (self.n_steps >= 2 and self.n_steps % max(self.sims, 1) == 0, "n_steps", f">= 2 and divisible by sims ({self.sims})"),
+            (1 <= self.batch_size, "batch_size", ">= 1"),
+            (self.n_epochs >= 1, "n_epochs", ">= 1"),
+            (0.0 < self.learning_rate < 1.0, "learning_rate", "in (0, 1)"),
+            (0.0 < self.gamma <= 1.0, "gamma", "in (0, 1]"),
+            (self.checkpoint_every >= 1, "checkpoint_every", ">= 1"),
+            (self.verdict_timeout_s > 0, "verdict_timeout_s", "> 0"),
+            (0.0 < self.density <= 3.0, "density", "in (0, 3]"),
+            (self.seed >= 0 and self.seed_pool >= 0 and self.seed_pool_start >= 0, "seed", "seed, seed_pool and seed_pool_start >= 0"),
+            (all(isinstance(width, int) and width >= 1 for width in self.net_arch), "net_arch", "positive layer widths"),
+        ]
+        for ok, name, expected in checks:
+            if not ok:
+                raise ValueError(f"{name}={getattr(self, name)!r} is invalid: expected {expected}")
+
 
 FIELDS_BEFORE_THEY_EXISTED = {"policy_net": "mlp"}
 """How runs written before a TrainConfig field existed behaved, where that differs from its default."""
@@ -260,16 +287,11 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
     import torch
     from stable_baselines3 import PPO
 
-    from road_policy_node.attention import POLICY_NETS, policy_kwargs
+    from road_policy_node.attention import policy_kwargs
     from road_policy_node.graph_env import observation_layout
     from road_policy_node.policy_io import save_policy
 
-    if config.reward not in ("road", "baseline"):
-        raise ValueError(f"reward must be road or baseline, got {config.reward!r}")
-    if config.policy_net not in POLICY_NETS:
-        raise ValueError(f"policy_net must be one of {POLICY_NETS}, got {config.policy_net!r}")
-    if config.n_steps % config.sims:
-        raise ValueError(f"n_steps {config.n_steps} must be divisible by sims {config.sims}")
+    config.validate()
     out.mkdir(parents=True, exist_ok=True)
     checkpoint_path = out / "checkpoint.zip"
     config_path = out / "config.json"

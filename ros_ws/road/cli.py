@@ -8,7 +8,6 @@ import os
 import sys
 from pathlib import Path
 
-import yaml
 
 REPO = Path(__file__).resolve().parents[2]
 LAUNCH_DIR = REPO / "ros_ws" / "launch"
@@ -21,12 +20,14 @@ def _ros_defaults() -> None:
 
 
 def _parse_params(items: list[str]) -> dict:
+    from road.graph import read_yaml
+
     params = {}
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
-            raise SystemExit(f"parameter {item!r}: expected KEY=VALUE")
-        params[key] = yaml.safe_load(value)
+            raise ValueError(f"parameter {item!r}: expected KEY=VALUE")
+        params[key] = read_yaml(value, f"parameter {item!r}")
     return params
 
 
@@ -49,7 +50,17 @@ def cmd_run(args) -> int:
 
     params = _parse_params(args.param)
     if args.params_json:
-        params.update(json.loads(args.params_json))
+        extra = json.loads(args.params_json)
+        if not isinstance(extra, dict):
+            raise ValueError(f"--params-json must be a JSON object of parameter names to values, got {type(extra).__name__}")
+        params.update(extra)
+    from rclpy.validate_namespace import validate_namespace
+    from rclpy.validate_node_name import validate_node_name
+
+    # Checked before rclpy builds the node: a bad name there also leaves a RuntimeWarning behind.
+    validate_node_name(args.name or NODE_KINDS[args.kind][2])
+    if args.namespace:
+        validate_namespace(args.namespace)
     spec = NodeSpec(args.kind, args.name or NODE_KINDS[args.kind][2], args.namespace or "", params,
                     exit_when_finished=args.exit_when_finished)
     return run_node(spec)
@@ -181,6 +192,28 @@ def _register_optional(sub, benches) -> None:
     equivalence.register(benches)
 
 
+ROAD_PACKAGES = frozenset({"road", "kg", "msgs_json", "road_sim_node", "road_judge_node", "road_policy_node"})
+
+
+def is_bad_input(exc: BaseException) -> bool:
+    """Whether ``exc`` reports something wrong with what the user gave (an argument, parameter,
+    file or payload) rather than a bug: such errors end a command with one line and status 2."""
+    if isinstance(exc, (ValueError, OSError, RecursionError)):  # json, Unicode, MessageError, files
+        return True
+    module = type(exc).__module__
+    if module.split(".")[0] in ROAD_PACKAGES and isinstance(exc, RuntimeError):  # PolicyFileError & co.
+        return True
+    return module == "rclpy.exceptions" and not isinstance(exc, RuntimeError)  # parameter and name errors
+
+
+def one_line(exc: BaseException) -> str:
+    if isinstance(exc, RecursionError):
+        return "the input is nested too deeply to read"
+    lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
+    text = lines[0] if lines else type(exc).__name__
+    return text if len(text) <= 500 else text[:500] + "..."
+
+
 def main(argv: list[str] | None = None) -> int:
     _ros_defaults()
     args = build_parser().parse_args(argv)
@@ -191,7 +224,16 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         print(f"road: {exc}", file=sys.stderr)
         return 2
-    return int(args.func(args) or 0)
+    try:
+        return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print("road: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - bad input gets one line; a bug keeps its traceback
+        if not is_bad_input(exc) or os.environ.get("ROAD_DEBUG"):
+            raise
+        print(f"road {getattr(args, 'command', '')}: error: {one_line(exc)}".replace("  ", " "), file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

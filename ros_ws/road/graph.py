@@ -92,15 +92,34 @@ def parse_graph(data, source: str = "<graph>") -> list[NodeSpec]:
     return specs
 
 
+class _NoAliasLoader(yaml.SafeLoader):
+    """SafeLoader without anchors and aliases: a launch file has no use for them, and a few hundred
+    bytes of nested aliases expand into gigabytes (the 'billion laughs')."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise GraphError(f"line {event.start_mark.line + 1}: YAML aliases (*{event.anchor}) are not allowed")
+        return super().compose_node(parent, index)
+
+
+def read_yaml(text: str, where: str):
+    """YAML ``text`` as plain data; GraphError in one line naming ``where`` and the position."""
+    try:
+        return yaml.load(text, Loader=_NoAliasLoader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        position = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise GraphError(f"{where}: not valid YAML{position}: {problem}") from None
+
+
 def load_graph(path: str | Path, overrides: list[str] = ()) -> list[NodeSpec]:
     """Read a graph file; ``overrides`` are 'name.param=value' (YAML-typed value)."""
     path = Path(path)
     if not path.is_file():
         raise GraphError(f"graph file {path} does not exist")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise GraphError(f"{path}: not valid YAML: {exc}") from exc
+    data = read_yaml(path.read_text(), str(path))
     specs = parse_graph(data, str(path))
     apply_overrides(specs, overrides)
     return specs
@@ -115,7 +134,7 @@ def apply_overrides(specs: list[NodeSpec], overrides) -> None:
             raise GraphError(f"override {item!r}: expected NODE.PARAM=VALUE")
         if node_name not in by_name:
             raise GraphError(f"override {item!r}: no node named {node_name!r}; nodes: {', '.join(by_name)}")
-        by_name[node_name].parameters[parameter] = yaml.safe_load(value)
+        by_name[node_name].parameters[parameter] = read_yaml(value, f"override {item!r}")
 
 
 def create_node(spec: NodeSpec, context):

@@ -1,0 +1,65 @@
+"""Bad input to any road command: exit status 2 and one line naming what is wrong, no traceback."""
+
+import pytest
+import torch
+
+from road.cli import main
+
+
+@pytest.fixture(scope="module")
+def bad_files(tmp_path_factory):
+    root = tmp_path_factory.mktemp("bad")
+    files = {
+        "garbage.pt": b"not a torch file",
+        "truncated.json": b"[[[[",
+        "deep.json": b"[" * 5000 + b"]" * 5000,
+        "surrogate.json": b'{"collision_id": "\\ud800"}',
+        "latin1.json": b"\xff\xfe{}",
+        "graph.yaml": b"nodes: [",
+        "bomb.yaml": b'a: &a ["lol","lol","lol"]\nb: &b [*a,*a,*a]\nc: [*b,*b,*b]\nnodes: []\n',
+    }
+    for name, data in files.items():
+        (root / name).write_bytes(data)
+    torch.save({"format": "road-policy/1", "state_dict": {}}, root / "no_metadata.pt")
+    return root
+
+
+CASES = [
+    ("evaluate --policy {root}/garbage.pt --scenario roundabout --episodes 1", "not a readable torch file"),
+    ("evaluate --policy {root}/no_metadata.pt --scenario roundabout --episodes 1", "no metadata"),
+    ("evaluate --policy {root}/missing.pt --scenario roundabout --episodes 1", "does not exist"),
+    ("evaluate --policy scripted:idle --scenario roundabout --episodes 1 --sims 0", "sims=0"),
+    ("evaluate --policy scripted:reckless --scenario roundabout --episodes 1", "scripted driver must be one of"),
+    ("policy train --sims 0 --out {root}/run", "sims=0"),
+    ("policy train --n-steps 1001 --sims 2 --out {root}/run", "n_steps=1001"),
+    ("policy curves --run x={root} --out {root}/c.png", "no episodes.csv"),
+    ("experiment --scenario roundabout --seeds 0 --out {root}/ex", "seeds=0"),
+    ("experiment --scenario roundabout --steps 10 --max-steps 5 --out {root}/ex", "max_steps=5"),
+    ("judge rules {root}/truncated.json --in-memory", "not valid JSON"),
+    ("judge rules {root}/deep.json --in-memory", "nested deeper than 32"),
+    ("judge rules {root}/surrogate.json --in-memory", "not valid Unicode"),
+    ("judge rules {root}/latin1.json --in-memory", "can't decode byte 0xff"),
+    ("judge rules {root}/missing.json --in-memory", "No such file"),
+    ("judge eval --model {root}/garbage.pt --data {root}", "not a readable torch checkpoint"),
+    ("launch {root}/missing.yaml", "does not exist"),
+    ("launch {root}/graph.yaml", "not valid YAML at line 1, column 9"),
+    ("launch {root}/bomb.yaml", "YAML aliases (*a) are not allowed"),
+    ("run sim --param density=[", "not valid YAML"),
+    ("run sim --params-json [1]", "must be a JSON object"),
+    ("run sim --params-json {{bad", "Expecting property name"),
+    ("run sim --param density=9", "density=9.0 is invalid"),
+    ("run sim --param core=warp", "core='warp' is invalid"),
+    ("run sim --name bad/name", "Invalid node name"),
+    ("run sim --namespace relative", "Invalid namespace"),
+    ("dataset generate --scenario roundabout --collisions -5 --seed 1 --out {root}/ds", "collisions=-5"),
+]
+
+
+@pytest.mark.parametrize("command, expected", CASES, ids=[c for c, _ in CASES])
+def test_bad_input_ends_in_one_line_with_status_2(command, expected, bad_files, capsys):
+    status = main(command.format(root=bad_files).split())
+    err = capsys.readouterr().err
+    lines = [line for line in err.splitlines() if line.strip() and not line.startswith("[")]  # [INFO] node logs
+    assert status == 2, err
+    assert "Traceback" not in err
+    assert len(lines) == 1 and expected in lines[0], err

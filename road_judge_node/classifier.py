@@ -180,6 +180,7 @@ def read_checkpoint(path, device: str = "cpu") -> dict:
     if not path.is_file():
         raise ModelFileError(f"model file {path} does not exist (train one with `road judge train`, or use the "
                              "shipped ros_ws/models/judge_<scenario>.pt)")
+    verify_against_manifest(path)
     try:
         document = torch.load(path, map_location=device, weights_only=True)
     except Exception as exc:  # torch raises several types for truncated / foreign files
@@ -207,6 +208,31 @@ def read_checkpoint(path, device: str = "cpu") -> dict:
                              f"{document['metadata']['model'].get('num_classes')!r} but the classes and fact heads "
                              f"need {outputs} outputs")
     return document
+
+
+def verify_against_manifest(path: Path) -> None:
+    """A model with a manifest beside it (``<name>.manifest.json``) must still be the file it describes.
+
+    Flipped bits in a checkpoint load silently and shift the judge's probabilities; the sha256 the
+    manifest recorded when the model was made catches that, and any edit made after it.
+    """
+    import hashlib
+    import json
+
+    manifest_path = path.with_suffix(".manifest.json")
+    if not manifest_path.is_file():
+        return
+    try:
+        expected = json.loads(manifest_path.read_text()).get("sha256")
+    except (OSError, ValueError, AttributeError) as exc:
+        raise ModelFileError(f"model file {path}: its manifest {manifest_path} is unreadable ({exc})") from exc
+    if not expected:
+        return
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    if digest != expected:
+        raise ModelFileError(f"model file {path} does not match its manifest {manifest_path.name} (sha256 "
+                             f"{digest[:12]}..., recorded {expected[:12]}...): it was changed or damaged after it was "
+                             "made; restore it or retrain")
 
 
 def _reason(exc: Exception) -> str:

@@ -282,3 +282,21 @@ def test_the_models_classes_and_ratios_are_the_rules_ones():
     from kg.inference import RATIO_BY_CLASS
 
     assert clf.RATIO == RATIO_BY_CLASS and tuple(clf.RATIO) == CLASSES == dataset.CLASSES
+
+
+def test_a_checkpoint_changed_after_its_manifest_is_refused(tmp_path):
+    import shutil
+
+    from road_judge_node.classifier import ModelFileError, read_checkpoint
+
+    shipped = Path(__file__).resolve().parents[1] / "ros_ws" / "models" / "judge_intersection.pt"
+    model = tmp_path / "judge.pt"
+    shutil.copyfile(shipped, model)
+    shutil.copyfile(shipped.with_suffix(".manifest.json"), model.with_suffix(".manifest.json"))
+    assert read_checkpoint(model)["metadata"]["scenario"] == "intersection"  # intact: loads
+    data = bytearray(model.read_bytes())
+    for k in range(len(data) // 2, len(data) // 2 + 4096):
+        data[k] ^= 0x10  # 4 kB of flipped bits inside the weights: torch would load them silently
+    model.write_bytes(bytes(data))
+    with pytest.raises(ModelFileError, match="does not match its manifest"):
+        read_checkpoint(model)

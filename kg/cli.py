@@ -182,11 +182,19 @@ def _print_scene(store, scene: dict) -> None:
         print(f"     needs: {facts}")
 
 
+QUERY_LIMIT_BYTES = 500
+"""Longest ``road kg query`` text; refused before it reaches the server (FalkorDB crashed on 4 kB)."""
+
+
 @reports_graph_errors
 def cmd_query(args) -> int:
     from kg import conditions
 
     text = " ".join(args.words).strip()
+    if len(text.encode("utf-8", "surrogatepass")) > QUERY_LIMIT_BYTES:
+        print(f"road kg query: the query is {len(text.encode('utf-8', 'surrogatepass'))} bytes; node ids and "
+              f"scene words fit in {QUERY_LIMIT_BYTES}", file=sys.stderr)
+        return 2
     with open_store(args) as store:
         if store.meta() is None:
             print(f"the graph at {store.uri} holds no TRKG: run `road kg load`")

@@ -165,6 +165,8 @@ SEARCH_TEXT = {
 # buffer and crashes the server beyond it (measured: a 4073-byte string parameter is fatal; fixed
 # upstream in FalkorDB PR #1703). Every write is therefore split so its parameters stay well below.
 PARAMETER_BUDGET_BYTES = 2500
+PARAMETER_LIMIT_BYTES = 3500
+"""Largest parameter text sent to FalkorDB in one query (the crash begins near 4 KB, query included)."""
 
 
 def falkordb_escape(value: Any) -> Any:
@@ -270,9 +272,9 @@ class BoltStore:
         if getattr(self, "flavour", None) == "neo4j":
             return parameters
         parameters = falkordb_escape(parameters)
-        if _size(parameters) > 2 * PARAMETER_BUDGET_BYTES:
+        if _size(parameters) > PARAMETER_LIMIT_BYTES:
             raise StoreError(f"query parameters of {_size(parameters)} bytes would crash FalkorDB's Bolt server "
-                             f"(limit about 4 KB); split the request")
+                             f"(ROAD sends at most {PARAMETER_LIMIT_BYTES}); shorten or split the request")
         return parameters
 
     def run(self, query: str, **parameters) -> list[neo4j.Record]:

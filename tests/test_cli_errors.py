@@ -51,6 +51,7 @@ CASES = [
     ("run sim --param core=warp", "core='warp' is invalid"),
     ("run sim --name bad/name", "Invalid node name"),
     ("run sim --namespace relative", "Invalid namespace"),
+    ("kg query " + "x" * 4000, "node ids and scene words fit in 500"),
     ("dataset generate --scenario roundabout --collisions -5 --seed 1 --out {root}/ds", "collisions=-5"),
 ]
 

@@ -19,6 +19,12 @@ class LockStepDriver(Node):
     verdicts, the next reset waits for the crash's verdict (up to ``verdict_wait_s``), as the
     trainer's environment does: the episode line then says who was responsible, and the
     simulator's reset does not compete with the judge for the CPU while it decides.
+
+    Lost or overridden commands are recovered, not waited on forever: when the simulator has not
+    answered the last command within ``response_timeout_s`` (its reset was lost because another
+    node subscribed to the action topic first, or a foreign reset moved the simulator to another
+    episode, so every step of ours is stale), the driver sends its episode's reset again. The
+    interrupted episode is not counted.
     """
 
     def __init__(self, node_name: str, **kwargs):
@@ -33,6 +39,9 @@ class LockStepDriver(Node):
             self, "verdict_wait_s", 2.0, "after a crash, how long the next reset waits for the judge's verdict (0: no "
             "wait; no wait either when no judge publishes verdicts); keep it above the judge's frame_wait_s (1 s) so "
             "its error verdicts still arrive", 60.0)
+        self.response_timeout_s = declare_seconds(
+            self, "response_timeout_s", 5.0, "how long to wait for the simulator's answer to a command before "
+            "sending the current episode's reset again (a lost or overridden reset)", 600.0)
         self.gate = MessageGate(self)
         self.action_pub = self.gate.publisher(topics.ACTION)
         self.gate.subscribe(topics.OBSERVATION, self.on_observation)
@@ -48,9 +57,13 @@ class LockStepDriver(Node):
         self.awaiting_verdict: tuple[str, float] | None = None
         """(collision id, monotonic time the episode ended) while the next reset waits for a verdict."""
         self.episode = self.first_episode
+        self.resets_resent = 0
+        self._last_command_s: float | None = None
+        """Monotonic time of the last command still waiting for the simulator's answer."""
         self._started = False
         self._start_timer = self.create_timer(0.1, self._start_when_connected)
         self.create_timer(0.05, self._give_up_waiting)
+        self.create_timer(0.25, self._resend_when_unanswered)
 
     # --- what subclasses provide -----------------------------------------------------------
     def start_episode(self) -> str:
@@ -62,20 +75,39 @@ class LockStepDriver(Node):
 
     # --- the loop ------------------------------------------------------------------------
     def _start_when_connected(self) -> None:
-        # Lock-step needs the simulator listening before the first reset, or it would be lost.
-        if self._started or self.action_pub.get_subscription_count() == 0:
+        # Lock-step needs the simulator listening before the first reset, or it would be lost: a
+        # subscriber to our actions *and* a publisher of observations (another listener on the
+        # action topic alone is not a simulator). A reset lost anyway is sent again on time-out.
+        if (self._started or self.action_pub.get_subscription_count() == 0
+                or self.count_publishers(topics.OBSERVATION.name) == 0):
             return
         self._started = True
         self._start_timer.cancel()
         self._reset()
 
-    def _reset(self) -> None:
-        self.current_label = self.start_episode()
+    def _reset(self, relabel: bool = True) -> None:
+        if relabel:
+            self.current_label = self.start_episode()
+        self._last_command_s = time.monotonic()
         self.gate.publish(self.action_pub, topics.ACTION, {"command": "reset", "episode": self.episode, "step": 0, "seed": None})
 
-    def on_observation(self, observation: dict) -> None:
-        if self.finished or observation["episode"] != self.episode or observation["outcome"] is not None:
+    def _resend_when_unanswered(self) -> None:
+        if (not self._started or self.finished or self.awaiting_verdict is not None or self._last_command_s is None
+                or time.monotonic() - self._last_command_s < self.response_timeout_s):
             return
+        self.resets_resent += 1
+        self.get_logger().warning(f"the simulator did not answer within {self.response_timeout_s}s (a lost or foreign "
+                                  f"reset?); sending the reset of episode {self.episode} again "
+                                  f"(resent so far: {self.resets_resent})")
+        self._reset(relabel=False)
+
+    def on_observation(self, observation: dict) -> None:
+        if self.finished or observation["episode"] != self.episode:
+            return
+        self._last_command_s = None  # answered
+        if observation["outcome"] is not None:
+            return  # the episode message follows
+        self._last_command_s = time.monotonic()
         self.gate.publish(self.action_pub, topics.ACTION, {
             "command": "step", "episode": self.episode, "step": observation["step"],
             "action": int(self.choose_action(observation))})

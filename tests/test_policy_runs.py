@@ -131,3 +131,45 @@ def test_experiment_trains_in_rounds_evaluates_and_tabulates(tmp_path):
         assert config_json["seed_pool"] == 20 and config_json["policy_net"] == "attention"
     text = table.read_text()
     assert "Welch p" in text and "converged" in text and (tmp_path / "convergence.png").stat().st_size > 0
+
+
+def test_the_driver_recovers_from_a_foreign_reset_and_a_listener_that_is_not_the_simulator(ros_context):
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from std_msgs.msg import String
+
+    from msgs_json import codec, topics
+    from road.executor import make_executor
+    from road.ros_support import qos
+    from road_policy_node.driver_node import DriverNode
+    from road_sim_node.node import SimNode
+    from ros_helpers import spin_until
+
+    # A node that listens on the action topic before any simulator exists, and later resets the
+    # simulator to an episode of its own in the middle of the driver's.
+    intruder = Node("road_intruder", context=ros_context)
+    intruder.create_subscription(String, topics.ACTION.name, lambda _m: None, qos(topics.ACTION))
+    foreign_pub = intruder.create_publisher(String, topics.ACTION.name, qos(topics.ACTION))
+    driver = DriverNode("road_driver", context=ros_context, parameter_overrides=[
+        Parameter("driver", value="idle"), Parameter("episodes", value=2),
+        Parameter("response_timeout_s", value=1.0), Parameter("verdict_wait_s", value=0.0)])
+    executor = make_executor(ros_context)
+    executor.add_node(intruder)
+    executor.add_node(driver)
+    sim = None
+    try:
+        spin_until(executor, lambda: False, timeout_s=0.5)
+        assert not driver._started  # a listener alone is not a simulator: no reset sent into the void
+        sim = SimNode("road_sim", context=ros_context, parameter_overrides=[
+            Parameter("scenario", value="roundabout"), Parameter("image_size", value=64), Parameter("core", value="fast")])
+        executor.add_node(sim)
+        assert spin_until(executor, lambda: sim.steps_applied >= 2, timeout_s=30)
+        foreign_pub.publish(String(data=codec.encode("road/action", {"command": "reset", "episode": 99, "step": 0, "seed": None})))
+        assert spin_until(executor, lambda: driver.finished, timeout_s=60)
+        assert driver.resets_resent >= 1 and driver.episodes_done == 2
+        assert [e["episode"] for e in driver.episode_log] == [0, 1]
+    finally:
+        executor.shutdown()
+        for node in (intruder, driver, sim):
+            if node is not None:
+                node.destroy_node()

@@ -53,7 +53,7 @@ def open_store(args):
             store.close()
         return
     with FalkorDBServer(args.kg_data_dir) as server:
-        store = BoltStore(server.uri, flavour="falkordb")
+        store = BoltStore(server.uri, auth=server.auth, flavour="falkordb")
         try:
             yield store
         finally:
@@ -163,12 +163,21 @@ def cmd_stats(args) -> int:
         if meta is None:
             print(f"the graph at {store.uri} holds no TRKG: run `road kg load`")
             return 1
+        from kg.store import content_digest
+
         files = load_data(args.data_dir)
         sync = "matches" if meta.get("digest") == files.digest else "DIFFERS FROM"
         print(f"TRKG {meta.get('version')} ({meta.get('digest')}) at {store.uri} [{store.flavour}], loaded "
               f"{meta.get('loaded_at')}; {sync} {args.data_dir} ({files.digest})")
+        # What was loaded is not necessarily what is there: compare the graph's content itself.
+        held, expected = store.content_digest(), content_digest(files)
+        if held == expected:
+            print(f"content: every node and edge matches {args.data_dir} (content digest {held})")
+        else:
+            print(f"content: the graph DIFFERS FROM {args.data_dir} (content digest {held}, the files give "
+                  f"{expected}): it was changed after loading; `road kg load` restores it")
         _print_stats(stats)
-    return 0
+    return 0 if held == expected else 1
 
 
 def _print_scene(store, scene: dict) -> None:

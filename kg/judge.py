@@ -173,7 +173,7 @@ class RuleJudge:
 
             server = FalkorDBServer(data_dir or DEFAULT_DATA_DIR).start()
             try:
-                store = BoltStore(server.uri, database=database or "trkg", flavour="falkordb")
+                store = BoltStore(server.uri, auth=server.auth, database=database or "trkg", flavour="falkordb")
             except Exception:
                 server.stop()
                 raise

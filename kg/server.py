@@ -1,9 +1,19 @@
 """A FalkorDB server that ROAD starts itself: redis-server + the FalkorDB module, speaking Bolt.
 
-``falkordb-bin`` ships both binaries. The server listens on free local ports, keeps its data under
-the workspace (``.road/falkordb`` by default, git-ignored) so a loaded KG survives between CLI
-commands, and is stopped cleanly (SIGTERM: redis saves and exits) when the context manager exits,
-at interpreter exit, or when the parent process dies (PR_SET_PDEATHSIG).
+``falkordb-bin`` ships both binaries. The server keeps its data under the workspace
+(``.road/falkordb`` by default, git-ignored) so a loaded KG survives between CLI commands, and is
+stopped cleanly (SIGTERM: redis saves and exits) when the context manager exits, at interpreter
+exit, or when the parent process dies (PR_SET_PDEATHSIG).
+
+Who can reach it: Redis listens on no TCP port at all, only on a Unix socket in a private
+directory (0700), and requires a password drawn at each start, written only into a 0600 config
+file (not the command line, which every local user can read in /proc). The data directory is 0700
+and its files 0600. ROAD's own processes get the password from the server object and send it over
+Bolt. What ROAD cannot close: FalkorDB 4.16's Bolt listener binds every interface and accepts a
+client that sends *no* credentials (a wrong password is refused; measured with falkordb-bin
+1.4.1); ``road kg stats`` therefore compares the graph's content with ``kg/data`` node by node. For
+a graph that must not be writable by other local users, point ROAD at a Neo4j server with
+authentication (``--kg-uri bolt://... `` with ROAD_KG_USER / ROAD_KG_PASSWORD).
 """
 
 from __future__ import annotations
@@ -11,10 +21,14 @@ from __future__ import annotations
 import atexit
 import ctypes
 import fcntl
+import os
 import random
+import secrets
+import shutil
 import signal
 import socket
 import subprocess
+import tempfile
 import time
 from pathlib import Path
 
@@ -78,7 +92,9 @@ def clear_stale_bolt_accept(host: str, port: int, attempts: int = 4) -> None:
 
 
 def _parent_death_signal() -> None:
-    # Runs in the child between fork and exec: take the server down if ROAD dies without cleanup.
+    # Runs in the child between fork and exec: take the server down if ROAD dies without cleanup,
+    # and let everything it creates (dump, log, socket) be private to this user.
+    os.umask(0o077)
     try:
         libc = ctypes.CDLL("libc.so.6", use_errno=True)
         libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
@@ -93,13 +109,26 @@ class FalkorDBServer:
         self.data_dir = Path(data_dir)
         self.ready_timeout_s = ready_timeout_s
         self.process: subprocess.Popen | None = None
-        self.redis_port = 0
         self.bolt_port = 0
+        self.password = ""
+        self.private_dir: Path | None = None
+        """Holds the Redis socket and the config with the password (0700, removed on stop)."""
         self._lock_file = None
+
+    USER = "falkordb"
+    """Bolt user name FalkorDB expects with the Redis password."""
 
     @property
     def uri(self) -> str:
         return f"bolt://127.0.0.1:{self.bolt_port}"
+
+    @property
+    def auth(self) -> tuple[str, str]:
+        return self.USER, self.password
+
+    @property
+    def redis_socket(self) -> Path | None:
+        return self.private_dir / "redis.sock" if self.private_dir else None
 
     def start(self) -> "FalkorDBServer":
         if self.process is not None:
@@ -111,7 +140,8 @@ class FalkorDBServer:
             if not path.exists():
                 raise ServerError(f"falkordb-bin file missing: {path} (reinstall falkordb-bin)")
         self.data_dir.mkdir(parents=True, exist_ok=True)
-        self._lock_file = open(self.data_dir / "road-server.lock", "w")
+        self._make_private()
+        self._lock_file = open(os.open(self.data_dir / "road-server.lock", os.O_WRONLY | os.O_CREAT, 0o600), "w")
         try:
             # Two servers writing one dump file would corrupt it.
             fcntl.flock(self._lock_file, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -120,18 +150,32 @@ class FalkorDBServer:
             self._lock_file = None
             raise ServerError(f"another ROAD FalkorDB server is using {self.data_dir}; stop it or pass "
                               f"another --kg-data-dir") from None
-        self.redis_port, self.bolt_port = free_port(), free_port(BOLT_PORT_RANGE)
+        self.bolt_port = free_port(BOLT_PORT_RANGE)
+        self.password = secrets.token_hex(24)
+        self.private_dir = Path(tempfile.mkdtemp(prefix="road-falkordb-"))  # 0700; short path for the socket
+        config = self.private_dir / "redis.conf"
+        fd = os.open(config, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        with os.fdopen(fd, "w") as handle:
+            handle.write(f"requirepass {self.password}\n")
         self._log_offset = (self.data_dir / "server.log").stat().st_size if (self.data_dir / "server.log").exists() else 0
         log = open(self.data_dir / "server.log", "ab")
-        command = [str(redis_server), "--port", str(self.redis_port), "--bind", "127.0.0.1",
-                   "--dir", str(self.data_dir), "--dbfilename", "trkg.rdb", "--save", "60 1",
-                   "--daemonize", "no", "--loadmodule", str(module), "BOLT_PORT", str(self.bolt_port)]
+        os.chmod(self.data_dir / "server.log", 0o600)
+        command = [str(redis_server), str(config), "--port", "0", "--unixsocket", str(self.redis_socket),
+                   "--unixsocketperm", "700", "--dir", str(self.data_dir), "--dbfilename", "trkg.rdb",
+                   "--save", "60 1", "--daemonize", "no", "--loadmodule", str(module), "BOLT_PORT", str(self.bolt_port)]
         self.process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                         preexec_fn=_parent_death_signal)
         log.close()
         atexit.register(self.stop)
         self._wait_ready()
         return self
+
+    def _make_private(self) -> None:
+        """The data directory 0700 and its files 0600 (a dump written by an older ROAD was 0644)."""
+        os.chmod(self.data_dir, 0o700)
+        for path in self.data_dir.iterdir():
+            if path.is_file():
+                os.chmod(path, 0o600)
 
     def _wait_ready(self) -> None:
         deadline = time.monotonic() + self.ready_timeout_s
@@ -141,6 +185,7 @@ class FalkorDBServer:
                 tail = (self.data_dir / "server.log").read_text(errors="replace")[-2000:]
                 self.process = None
                 self._release_lock()
+                self._remove_private_dir()
                 raise ServerError(f"FalkorDB exited with code {code} while starting; log tail:\n{tail}")
             if bolt_handshake("127.0.0.1", self.bolt_port, timeout_s=0.5):
                 return
@@ -166,10 +211,16 @@ class FalkorDBServer:
                 process.kill()
                 process.wait(timeout=5)
         self._release_lock()
+        self._remove_private_dir()
         try:
             atexit.unregister(self.stop)
         except Exception:
             pass
+
+    def _remove_private_dir(self) -> None:
+        if self.private_dir is not None:
+            shutil.rmtree(self.private_dir, ignore_errors=True)
+            self.private_dir = None
 
     def _release_lock(self) -> None:
         if self._lock_file is not None:

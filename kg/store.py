@@ -102,6 +102,24 @@ def node_rows(data: TrkgData) -> dict[str, list[dict]]:
     return rows
 
 
+def _canonical_digest(nodes: dict[str, list[dict]], edges: dict[str, list[dict]]) -> str:
+    """sha256 over every node's and edge's properties, independent of order."""
+    import hashlib
+
+    document = {
+        "nodes": {label: sorted(json.dumps(row, sort_keys=True, ensure_ascii=False) for row in rows)
+                  for label, rows in sorted(nodes.items())},
+        "edges": {kind: sorted(json.dumps(row, sort_keys=True, ensure_ascii=False) for row in rows)
+                  for kind, rows in sorted(edges.items())},
+    }
+    return hashlib.sha256(json.dumps(document, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def content_digest(data: TrkgData) -> str:
+    """The digest :meth:`BoltStore.content_digest` finds in a graph that holds exactly ``data``."""
+    return _canonical_digest(node_rows(data), edge_rows(data))
+
+
 def edge_rows(data: TrkgData) -> dict[str, list[dict]]:
     """Edge rows per type: {src, dst, props}; props.key makes MERGE idempotent per edge."""
     rows: dict[str, list[dict]] = {edge: [] for edge in EDGE_TYPES}
@@ -227,6 +245,7 @@ class BoltStore:
         from kg.server import clear_stale_bolt_accept
 
         self.uri = uri
+        self.auth = auth
         self.database = database
         host_port = uri.split("://", 1)[-1].split("/", 1)[0]
         host, _, port = host_port.rpartition(":")
@@ -395,6 +414,21 @@ class BoltStore:
         if duplicates:
             raise StoreError(f"duplicate ids in the graph after load: {duplicates}")
         return {"seconds": round(time.perf_counter() - started, 3), **self.stats()}
+
+    def content_digest(self) -> str:
+        """Digest of what the graph holds now, node by node and edge by edge (see :func:`content_digest`).
+
+        The meta node's digest says which data was *loaded*; this says what is there, so a standard
+        rewritten behind ROAD's back (another client of the server) shows as a difference.
+        """
+        nodes = {label: [dict(r["p"]) for r in self.run(f"MATCH (n:{_label(label)}) RETURN properties(n) AS p")]
+                 for label in NODE_LABELS}
+        edges = {}
+        for edge_type, (source, target) in EDGE_TYPES.items():
+            edges[edge_type] = [{"src": r["src"], "dst": r["dst"], "props": dict(r["p"])} for r in self.run(
+                f"MATCH (a:{_label(source)})-[e:{_edge(edge_type)}]->(b:{_label(target)}) "
+                "RETURN a.id AS src, b.id AS dst, properties(e) AS p")]
+        return _canonical_digest(nodes, edges)
 
     def meta(self) -> dict | None:
         records = self.run(f"MATCH (m:{META_LABEL} {{id: $id}}) RETURN m", id="trkg")

@@ -17,7 +17,11 @@ _data_dir: Path | None = None
 
 
 def shared_store():
-    """A BoltStore on a FalkorDB started for this process, loaded with kg/data."""
+    """A BoltStore on a FalkorDB started for this process, loaded with kg/data.
+
+    Also puts the server's credentials into ROAD_KG_USER / ROAD_KG_PASSWORD, so that commands
+    run with ``--kg-uri`` on it authenticate the way they would against a user's server.
+    """
     global _server, _store, _data_dir
     if _store is None:
         from kg.server import FalkorDBServer
@@ -26,8 +30,14 @@ def shared_store():
 
         _data_dir = Path(tempfile.mkdtemp(prefix="road-kg-test-"))
         _server = FalkorDBServer(_data_dir).start()
-        _store = BoltStore(_server.uri, flavour="falkordb")
+        _store = BoltStore(_server.uri, auth=_server.auth, flavour="falkordb")
         _store.load(load_data())
+        # Commands given this server's --kg-uri log in as a user's server would have them do.
+        import os
+
+        from kg.store import PASSWORD_ENV, USER_ENV
+
+        os.environ[USER_ENV], os.environ[PASSWORD_ENV] = _server.auth
         atexit.register(_shutdown)
     return _store
 

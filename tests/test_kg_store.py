@@ -148,7 +148,7 @@ def test_cli_judge_rules_rejects_a_malformed_payload_naming_the_field(capsys, tm
 def test_the_server_flavour_is_told_by_the_components_error(store):
     from kg.store import BoltStore, flavour_from_components_error
 
-    detected = BoltStore(store.uri)  # no flavour given: asks the server
+    detected = BoltStore(store.uri, auth=store.auth)  # no flavour given: asks the server
     try:
         assert detected.flavour == "falkordb"
     finally:
@@ -177,10 +177,10 @@ def test_cli_export_png(store, capsys, tmp_path):
 
 def test_server_keeps_the_loaded_graph_across_restarts(tmp_path, data):
     with FalkorDBServer(tmp_path / "db") as server:
-        with BoltStore(server.uri, flavour="falkordb") as store:
+        with BoltStore(server.uri, auth=server.auth, flavour="falkordb") as store:
             store.load(data)
     with FalkorDBServer(tmp_path / "db") as server:
-        with BoltStore(server.uri, flavour="falkordb") as store:
+        with BoltStore(server.uri, auth=server.auth, flavour="falkordb") as store:
             assert store.stats()["nodes"]["Standard"] == len(data.standards)
             assert store.meta()["digest"] == data.digest
     assert server.process is None
@@ -192,3 +192,60 @@ def test_a_second_server_on_the_same_data_dir_is_refused(tmp_path):
     with FalkorDBServer(tmp_path / "db"):
         with pytest.raises(ServerError, match="another ROAD FalkorDB server"):
             FalkorDBServer(tmp_path / "db").start()
+
+
+def test_the_embedded_server_is_private_to_road(tmp_path, data):
+    import socket
+    import stat
+
+    from kg.server import clear_stale_bolt_accept
+    from kg.store import BoltStore, StoreError
+
+    with FalkorDBServer(tmp_path / "db") as server:
+        with BoltStore(server.uri, auth=server.auth, flavour="falkordb") as store:
+            store.load(data)
+        # Redis: no TCP port, a socket in a 0700 directory, and a password on top.
+        assert stat.S_IMODE(server.private_dir.stat().st_mode) == 0o700
+        clear_stale_bolt_accept("127.0.0.1", server.bolt_port)  # the connection after a GOODBYE stalls
+
+        def command(*words: str) -> bytes:  # RESP, as redis-cli speaks it
+            return f"*{len(words)}\r\n".encode() + b"".join(f"${len(w)}\r\n{w}\r\n".encode() for w in words)
+
+        with socket.socket(socket.AF_UNIX) as client:
+            client.settimeout(5)
+            client.connect(str(server.redis_socket))
+            client.sendall(command("GRAPH.QUERY", "falkordb", "MATCH (n) RETURN count(n)"))
+            assert client.recv(100).startswith(b"-NOAUTH")
+            client.sendall(command("AUTH", "not-the-password"))
+            assert client.recv(100).startswith(b"-WRONGPASS")
+            client.sendall(command("AUTH", server.password) + command("PING"))
+            answer = b""
+            while b"PONG" not in answer:
+                answer += client.recv(100)
+        assert server.password not in " ".join(server.process.args)  # /proc/<pid>/cmdline is world-readable
+        # Bolt: a wrong password is refused.
+        with pytest.raises(StoreError):
+            BoltStore(server.uri, auth=(server.USER, "not-the-password"), flavour="falkordb").stats()
+        # The data stays private.
+        assert stat.S_IMODE((tmp_path / "db").stat().st_mode) == 0o700
+        for path in (tmp_path / "db").iterdir():
+            if path.is_file():
+                assert stat.S_IMODE(path.stat().st_mode) & 0o077 == 0, path
+    assert server.private_dir is None
+
+
+def test_kg_stats_reports_a_graph_changed_behind_roads_back(tmp_path, data, capsys, monkeypatch):
+    from kg.store import PASSWORD_ENV, USER_ENV, BoltStore
+
+    with FalkorDBServer(tmp_path / "db") as server:
+        monkeypatch.setenv(USER_ENV, server.USER)
+        monkeypatch.setenv(PASSWORD_ENV, server.password)
+        with BoltStore(server.uri, auth=server.auth, flavour="falkordb") as store:
+            store.load(data)
+            assert cli.main(["kg", "stats", "--kg-uri", server.uri]) == 0
+            assert "every node and edge matches" in capsys.readouterr().out
+            store.update_standard("R51.i2", name="the entering vehicle has priority")  # a rewritten law
+            assert cli.main(["kg", "stats", "--kg-uri", server.uri]) == 1
+            out = capsys.readouterr().out
+            assert "the graph DIFFERS FROM" in out and "road kg load" in out
+            assert store.meta()["digest"] == data.digest  # the meta node alone would not have told

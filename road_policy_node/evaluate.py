@@ -113,7 +113,8 @@ def evaluate(policy: str, scenario: str, episodes: int, seed: int = 1000, sims: 
         result.policy_timesteps = actor.loaded.metadata.get("timesteps")
     with ExitStack() as stack:
         processes = stack.enter_context(SimulatorProcesses(config, f"eval_{scenario}_{seed}", sims))
-        env, result.judge_backend = build_graph_env(config, processes.namespaces, stack, "road")
+        env, result.judge_backend = build_graph_env(config, processes.namespaces, stack, "road",
+                                                    health_check=processes.check)
         if actor.scripted:
             actor.scripted.start_episode()
         env.reset()

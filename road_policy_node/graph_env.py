@@ -175,10 +175,12 @@ class SimLink:
 class _Graph:
     """One rclpy Context and executor shared by the links of an environment (and any extra nodes)."""
 
-    def __init__(self, context=None, extra_nodes=()):
+    def __init__(self, context=None, extra_nodes=(), health_check=None):
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
+        self.health_check = health_check
+        """Called about once a second while waiting; raises when a simulator process has died."""
         from road.executor import executor_class
 
         executor_type = executor_class()  # before the context: a bad ROAD_EXECUTOR leaves nothing to clean up
@@ -197,8 +199,12 @@ class _Graph:
 
     def spin_until(self, condition, timeout_s: float, what: str) -> None:
         deadline = time.monotonic() + timeout_s
+        next_check = time.monotonic() + 1.0
         while not condition():
             self.executor.spin_once(timeout_sec=0.01)
+            if self.health_check is not None and time.monotonic() > next_check:
+                self.health_check()  # a dead simulator is named at once, not after the step timeout
+                next_check = time.monotonic() + 1.0
             if time.monotonic() > deadline:
                 raise StepTimeout(f"{what} did not complete within {timeout_s:.0f}s (is the simulator running?)")
 
@@ -259,8 +265,8 @@ class GraphVecEnv(VecEnv):
 
     def __init__(self, scenario: str, namespaces: list[str], reward: RewardConfig | None = None,
                  verdict_timeout_s: float = 2.0, fallback: str = "rules", step_timeout_s: float = 60.0,
-                 context=None, extra_nodes=(), first_episodes: list[int] | None = None):
-        self.graph = _Graph(context, extra_nodes)
+                 context=None, extra_nodes=(), first_episodes: list[int] | None = None, health_check=None):
+        self.graph = _Graph(context, extra_nodes, health_check)
         rule_judge = _rule_judge_or_none(fallback)
         self.links = [SimLink(self.graph.context, ns, reward or RewardConfig(), verdict_timeout_s, fallback, rule_judge)
                       for ns in namespaces]

@@ -113,6 +113,10 @@ def _domain_env() -> dict:
     return env
 
 
+class SimulatorDied(RuntimeError):
+    """A simulator process of the run exited (killed, or crashed)."""
+
+
 class SimulatorProcesses:
     """``count`` sim nodes, each in its own process and namespace; stopped on exit."""
 
@@ -120,19 +124,31 @@ class SimulatorProcesses:
         from road.graph import NodeSpec
         from road.launch import start_node_process
 
+        import tempfile
+
         self.namespaces = [f"/{run_name}/sim{i}" for i in range(count)]
         self.processes = []
+        # stderr into files, not pipes: a pipe nobody reads fills after 64 KB of log lines and then
+        # blocks the simulator mid-step, which a run of hundreds of thousands of steps would reach.
+        self.logs = [tempfile.TemporaryFile(mode="w+", prefix="road-sim-") for _ in range(count)]
         for index, namespace in enumerate(self.namespaces):
             params = {"scenario": config.scenario, "seed": config.seed * 100 + index, "core": config.core,
                       "density": config.density, "seed_pool": config.seed_pool, "seed_pool_start": config.seed_pool_start, "run_id": f"{run_name}.sim{index}", **(extra_params or {})}
             spec = NodeSpec("sim", "road_sim", namespace, params)
             self.processes.append(start_node_process(spec, env=_domain_env(), stdout=subprocess.DEVNULL,
-                                                     stderr=subprocess.PIPE, text=True))
+                                                     stderr=self.logs[index], text=True))
 
     def check(self) -> None:
-        for namespace, proc in zip(self.namespaces, self.processes):
+        for namespace, proc, log in zip(self.namespaces, self.processes, self.logs):
             if proc.poll() is not None:
-                raise RuntimeError(f"simulator {namespace} exited with code {proc.returncode}: {proc.stderr.read()[-1500:]}")
+                import signal
+
+                how = (f"was killed by {signal.Signals(-proc.returncode).name}" if proc.returncode < 0
+                       else f"exited with code {proc.returncode}")
+                log.seek(0)
+                lines = [line for line in log.read()[-20_000:].splitlines() if line.strip()]
+                last = f" (its last words: {lines[-1][-300:]})" if lines else ""
+                raise SimulatorDied(f"simulator {namespace} (pid {proc.pid}) {how}{last}")
 
     def close(self) -> None:
         for proc in self.processes:
@@ -143,6 +159,8 @@ class SimulatorProcesses:
                 proc.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 proc.kill()
+        for log in self.logs:
+            log.close()
 
     def __enter__(self):
         return self
@@ -160,7 +178,7 @@ def resolve_backend(backend: str, scenario: str) -> str:
 
 
 def build_graph_env(config: TrainConfig, namespaces: list[str], stack: ExitStack, reward_mode: str,
-                    first_episodes: list[int] | None = None):
+                    first_episodes: list[int] | None = None, health_check=None):
     """The vector env over ``namespaces`` with in-process judge nodes (one per namespace)."""
     import rclpy
     from rclpy.parameter import Parameter
@@ -182,7 +200,7 @@ def build_graph_env(config: TrainConfig, namespaces: list[str], stack: ExitStack
         judges.append(judge)
     env = GraphVecEnv(config.scenario, namespaces, RewardConfig(mode=reward_mode),
                       verdict_timeout_s=config.verdict_timeout_s, context=context, extra_nodes=judges,
-                      first_episodes=first_episodes)
+                      first_episodes=first_episodes, health_check=health_check)
     stack.callback(env.close)
     return env, backend
 
@@ -313,7 +331,7 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
         print(f"[road policy train] resuming {out} from step {start}", file=sys.stderr)
     with ExitStack() as stack:
         sims = stack.enter_context(SimulatorProcesses(config, run_name, config.sims))
-        env, backend = build_graph_env(config, sims.namespaces, stack, config.reward, first_episodes)
+        env, backend = build_graph_env(config, sims.namespaces, stack, config.reward, first_episodes, sims.check)
         vehicles, features = observation_layout(config.scenario)
         model = PPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
                     batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, seed=config.seed,
@@ -326,7 +344,15 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
         remaining = max(0, config.total_steps - start)
         if remaining:
             progress = make_callbacks(out, config, start)
-            model.learn(total_timesteps=remaining, callback=progress, reset_num_timesteps=start == 0, tb_log_name="ppo")
+            try:
+                model.learn(total_timesteps=remaining, callback=progress, reset_num_timesteps=start == 0,
+                            tb_log_name="ppo")
+            except SimulatorDied as exc:
+                if progress.bar is not None:
+                    progress.bar.close()  # ends the bar's line, so the error gets one of its own
+                kept = checkpoint_timesteps(checkpoint_path) if checkpoint_path.exists() else 0
+                raise SimulatorDied(f"{exc}; training stopped at step {model.num_timesteps}, the checkpoint of step "
+                                    f"{kept} in {out} is intact: run the same command again to resume") from None
             # The run's end is a checkpoint too: a run extended later (road experiment's rounds
             # towards convergence) continues from here rather than from the last interval.
             progress.save_checkpoint()

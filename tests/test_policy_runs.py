@@ -173,3 +173,86 @@ def test_the_driver_recovers_from_a_foreign_reset_and_a_listener_that_is_not_the
         for node in (intruder, driver, sim):
             if node is not None:
                 node.destroy_node()
+
+
+def _train_command(out, total_steps):
+    import sys
+
+    return [sys.executable, "-m", "road.cli", "policy", "train", "--scenario", "roundabout", "--reward", "road",
+            "--total-steps", str(total_steps), "--n-steps", "64", "--checkpoint-every", "64", "--sims", "1",
+            "--core", "fast", "--backend", "rules", "--kg-uri", "memory", "--out", str(out)]
+
+
+def _wait_for(condition, timeout_s=120.0):
+    import time
+
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.2)
+    return False
+
+
+def _episodes(out):
+    with (out / "episodes.csv").open() as handle:
+        return list(csv.DictReader(handle))
+
+
+def test_a_killed_simulator_ends_training_in_one_line_and_the_run_resumes(tmp_path):
+    import os
+    import signal
+    import subprocess
+
+    out = tmp_path / "run"
+    trainer = subprocess.Popen(_train_command(out, 100_000), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        assert _wait_for(lambda: (out / "checkpoint.zip").exists() and checkpoint_timesteps(out / "checkpoint.zip") >= 64)
+        children = subprocess.run(["pgrep", "-P", str(trainer.pid)], capture_output=True, text=True).stdout.split()
+        sims = [int(pid) for pid in children
+                if "road_sim" in open(f"/proc/{pid}/cmdline", "rb").read().decode(errors="replace")]
+        assert len(sims) == 1
+        os.kill(sims[0], signal.SIGKILL)
+        _, err = trainer.communicate(timeout=60)
+    finally:
+        if trainer.poll() is None:
+            trainer.kill()
+    lines = [line for line in err.replace("\r", "\n").splitlines() if line.startswith("road ")]  # bars use \r
+    assert trainer.returncode == 2, err[-2000:]
+    assert len(lines) == 1 and "was killed by SIGKILL" in lines[0] and "run the same command again" in lines[0]
+    assert "Traceback" not in err
+    kept = checkpoint_timesteps(out / "checkpoint.zip")
+    assert kept >= 64
+    # The same command resumes from the intact checkpoint and finishes, no episode logged twice.
+    subprocess.run(_train_command(out, kept + 128), check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                   timeout=300)
+    rows = _episodes(out)
+    keys = [(r["env"], r["episode"]) for r in rows]
+    assert len(keys) == len(set(keys))
+    assert json.loads((out / "manifest.json").read_text())["timesteps"] == kept + 128
+
+
+def test_a_trainer_killed_between_checkpoints_resumes_from_the_last_one(tmp_path):
+    import os
+    import signal
+    import subprocess
+
+    out = tmp_path / "run"
+    trainer = subprocess.Popen(_train_command(out, 100_000), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        # Past the first checkpoint, before the second: episodes logged that the resume must drop.
+        assert _wait_for(lambda: (out / "checkpoint.zip").exists() and (out / "episodes.csv").exists()
+                         and any(int(r["timesteps"]) > 64 for r in _episodes(out)))
+        kept = checkpoint_timesteps(out / "checkpoint.zip")
+        os.kill(trainer.pid, signal.SIGKILL)
+        trainer.wait(timeout=30)
+    finally:
+        if trainer.poll() is None:
+            trainer.kill()
+    assert kept % 64 == 0
+    subprocess.run(_train_command(out, kept + 128), check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                   timeout=300)
+    rows = _episodes(out)
+    keys = [(r["env"], r["episode"]) for r in rows]
+    assert len(keys) == len(set(keys)), "an episode was logged twice across the kill and resume"
+    assert json.loads((out / "manifest.json").read_text())["timesteps"] == kept + 128

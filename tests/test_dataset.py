@@ -252,7 +252,6 @@ def test_unreadable_manifest_is_named(tmp_path):
 
 
 def test_kg_labeller_labels_generated_collisions(reference):
-    pytest.importorskip("kg.judge", reason="the KG rule backend (issue 3) is not in this tree yet")
     labeller = dataset.KgLabeller()
     assert labeller.version.startswith(f"{__import__('kg.judge').judge.KG_VERSION}+data.")
     for sample in dataset.load_samples(reference):

@@ -111,11 +111,41 @@ def test_topic_tools_see_a_launched_multi_process_graph_which_stops_on_sigterm(t
 
         hz = run_tool("topic", "hz", "/road/sim/observation", "--duration", "3")
         assert "average rate:" in hz.stdout
+        node_pids = [int(pid) for pid in subprocess.run(["pgrep", "-P", str(launcher.pid)], capture_output=True,
+                                                        text=True).stdout.split()]
+        assert len(node_pids) >= 2  # one process per node of sim_demo.yaml
     finally:
         launcher.send_signal(signal.SIGTERM)
         output, _ = launcher.communicate(timeout=30)
     assert launcher.returncode == 0, output
     assert "graph stopped" in output
     time.sleep(0.5)
-    leftovers = subprocess.run(["pgrep", "-f", f"road.cli run .*{os.getpid()}"], capture_output=True)
-    assert leftovers.returncode == 1
+    alive = [pid for pid in node_pids if os.path.exists(f"/proc/{pid}")]
+    assert alive == [], f"node processes outlived their launcher: {alive}"
+
+
+def test_node_processes_die_with_a_sigkilled_launcher():
+    launcher = subprocess.Popen(ROAD + ["launch", str(DEMO_GRAPH), "--set", "road_driver.episodes=1000"],
+                                cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    node_pids = []
+    try:
+        deadline = time.monotonic() + 60
+        while len(node_pids) < 2 and time.monotonic() < deadline:
+            time.sleep(0.5)
+            node_pids = [int(pid) for pid in subprocess.run(["pgrep", "-P", str(launcher.pid)], capture_output=True,
+                                                            text=True).stdout.split()]
+        assert len(node_pids) >= 2
+        launcher.send_signal(signal.SIGKILL)  # no cleanup code runs in the launcher
+        launcher.wait(timeout=10)
+        deadline = time.monotonic() + 15
+        while any(os.path.exists(f"/proc/{pid}") for pid in node_pids) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        alive = [pid for pid in node_pids if os.path.exists(f"/proc/{pid}")
+                 and open(f"/proc/{pid}/stat").read().split()[2] != "Z"]
+        assert alive == [], f"node processes outlived a SIGKILLed launcher: {alive}"
+    finally:
+        for pid in node_pids:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass

@@ -57,8 +57,9 @@ def test_evaluation_counts_every_episode_and_judges_every_crash():
     assert result.unjudged_crashes == 0
     rates = result.rates()
     assert rates["CR"] + rates["TO"] + rates["SU"] + rates["OR"] == pytest.approx(1.0)
-    if result.outcomes["crash"]:
-        assert rates["PR"] + rates["SH"] + rates["SE"] == pytest.approx(1.0)
+    # Seeded: the aggressive driver crashes in these episodes, so the split is always checked.
+    assert result.outcomes["crash"] >= 1
+    assert rates["PR"] + rates["SH"] + rates["SE"] == pytest.approx(1.0)
 
 
 def test_training_resumes_from_its_checkpoint_without_duplicating_episodes(tmp_path):

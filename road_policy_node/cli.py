@@ -167,7 +167,9 @@ def register(subparsers) -> None:
     experiment.add_argument("--seed-pool-start", type=int, default=paper.seed_pool_start)
     experiment.add_argument("--policy-net", choices=["attention", "mlp"], default=paper.policy_net)
     experiment.add_argument("--eval-seed", type=int, default=paper.eval_seed, help="base seed of the evaluation episodes")
+    experiment.add_argument("--validation-seed", type=int, default=paper.validation_seed,
+                            help="base seed of the validation episodes that choose the shipped seed")
     experiment.add_argument("--out", type=Path, required=True)
     experiment.add_argument("--ship", type=Path, metavar="MODELS_DIR",
-                            help="copy the seed-0 policies (with manifests), the table and the plot here, e.g. ros_ws/models")
+                            help="copy each reward's best seed by validation (with manifests), the table and the plot here, e.g. ros_ws/models")
     experiment.set_defaults(func=cmd_experiment)

@@ -50,7 +50,12 @@ def _run_parallel(commands: list[tuple[str, list[str], Path]], parallel: int) ->
             log.parent.mkdir(parents=True, exist_ok=True)
             handle = log.open("a")
             print(f"[experiment] start {label} (log {log})", file=sys.stderr, flush=True)
-            running.append((label, subprocess.Popen(argv, env=env, stdout=handle, stderr=subprocess.STDOUT), log))
+            from road.launch import die_with_parent
+
+            # Tied to the experiment: a killed experiment takes its trainers along (each trainer
+            # takes its simulators), so a rerun never finds a second trainer on a run directory.
+            running.append((label, subprocess.Popen(argv, env=env, stdout=handle, stderr=subprocess.STDOUT,
+                                                    preexec_fn=die_with_parent), log))
         time.sleep(1.0)
         for item in list(running):
             label, proc, log = item
@@ -92,6 +97,8 @@ class ExperimentConfig:
     policy_net: str = "attention"
     eval_seed: int = 5000
     """Base seed of the evaluation's episodes (32-bit seeds; outside the pool, see SimConfig.seed_pool)."""
+    validation_seed: int = 7000
+    """Base seed of the validation episodes that pick the shipped seed (apart from the evaluation's)."""
 
     def validate(self) -> None:
         checks = [
@@ -158,51 +165,72 @@ def train_to_convergence(config: ExperimentConfig, out: Path) -> dict:
             return records
 
 
+def _evaluate_command(config: ExperimentConfig, run_dir: Path, seed: int, episodes: int, output: Path) -> list[str]:
+    return [sys.executable, "-m", "road.cli", "evaluate", "--policy", str(run_dir / "policy.pt"),
+            "--scenario", config.scenario, "--episodes", str(episodes), "--seed", str(seed), "--sims", str(config.sims),
+            "--core", config.core, "--backend", config.backend, "--json",
+            "--kg-uri", "memory" if config.parallel > 1 else "", "--output", str(output)]
+
+
 def run_experiment(config: ExperimentConfig, out: Path) -> Path:
     config.validate()
     records = train_to_convergence(config, out)
-    road = [sys.executable, "-m", "road.cli"]
-    eval_commands = []
+    commands = []
     for reward, seed in records:
         run_dir = out / "runs" / f"{reward}_s{seed}"
-        evaluation = run_dir / "evaluation.json"
-        if evaluation.exists() and json.loads(evaluation.read_text()).get("policy_timesteps") == _trained_steps(run_dir):
-            continue
-        eval_commands.append((f"evaluate {reward} seed {seed}", road + [
-            "evaluate", "--policy", str(run_dir / "policy.pt"), "--scenario", config.scenario,
-            "--episodes", str(config.episodes), "--seed", str(config.eval_seed), "--sims", str(config.sims),
-            "--core", config.core, "--backend", config.backend, "--json",
-            "--kg-uri", "memory" if config.parallel > 1 else "",
-            "--output", str(evaluation)], run_dir / "evaluate.log"))
-    _run_parallel(eval_commands, config.parallel)
+        # Test episodes for the table; validation episodes (other seeds) only choose what ships.
+        for name, base, episodes in (("evaluation", config.eval_seed, config.episodes),
+                                     ("validation", config.validation_seed, max(1, config.episodes // 2))):
+            result = run_dir / f"{name}.json"
+            if result.exists() and json.loads(result.read_text()).get("policy_timesteps") == _trained_steps(run_dir):
+                continue
+            commands.append((f"{name} {reward} seed {seed}", _evaluate_command(config, run_dir, base, episodes, result),
+                             run_dir / f"{name}.log"))
+    _run_parallel(commands, config.parallel)
     return write_table(config, out, records)
 
 
-def ship(scenario: str, out: Path, models: Path, command: str) -> list[Path]:
-    """Copy the seed-0 policies, the table, CSV and plot of an experiment into ``models`` with
-    manifests (how made, sha256, evaluation)."""
-    import shutil
+def best_seed(out: Path, reward: str) -> int:
+    """The seed whose policy did best on the validation episodes: most arrivals, then the smaller
+    primary-responsibility share, then the lower seed."""
+    scores = []
+    for run_dir in sorted((out / "runs").glob(f"{reward}_s*")):
+        validation = run_dir / "validation.json"
+        if validation.exists():
+            rates = json.loads(validation.read_text())["rates"]
+            scores.append((-rates["SU"], rates["PR"], int(run_dir.name.rsplit("_s", 1)[1])))
+    if not scores:
+        raise ValueError(f"no validated {reward} runs in {out / 'runs'}: run the experiment first")
+    return min(scores)[2]
 
+
+def ship(scenario: str, out: Path, models: Path, command: str) -> list[Path]:
+    """Copy each reward's best policy by validation, the table, CSV and plot of an experiment into
+    ``models`` with manifests (how made, which seed and why, sha256, validation and evaluation)."""
     from road import atomic
 
     written = []
     for reward in ("road", "baseline"):
-        run = out / "runs" / f"{reward}_s0"
+        seed = best_seed(out, reward)
+        run = out / "runs" / f"{reward}_s{seed}"
         target = models / f"policy_{scenario}_{reward}.pt"
-        shutil.copyfile(run / "policy.pt", target)
+        atomic.write_bytes(target, (run / "policy.pt").read_bytes())
         manifest = json.loads((run / "manifest.json").read_text())
         atomic.write_json(target.with_suffix(".json"), {
             "file": target.name, "sha256": atomic.sha256(target), "size_bytes": target.stat().st_size,
-            "made_by": command, "training": manifest,
+            "made_by": command, "seed": seed, "chosen_by": "most arrivals on the validation episodes, then the "
+            "smaller primary share", "training": manifest,
+            "validation": json.loads((run / "validation.json").read_text()),
             "evaluation": json.loads((run / "evaluation.json").read_text()),
         })
         written += [target, target.with_suffix(".json")]
     results = models / f"experiment_{scenario}"
     results.mkdir(parents=True, exist_ok=True)
     for name in ("table.md", "table.csv", "convergence.png"):
-        shutil.copyfile(out / name, results / name)
+        atomic.write_bytes(results / name, (out / name).read_bytes())
         written.append(results / name)
-    (results / "COMMAND").write_text(command + "\n")
+    atomic.write_bytes(results / "COMMAND", (command + "\n").encode())
+    written.append(results / "COMMAND")
     return written
 
 

@@ -225,6 +225,19 @@ def _truncate_episode_log(path: Path, timesteps: int, envs: int) -> list[int]:
     return following
 
 
+def _lock_run_directory(out: Path):
+    """One trainer per run directory: two would interleave checkpoints and episode logs."""
+    import fcntl
+
+    handle = open(out / ".trainer.lock", "w")
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        handle.close()
+        raise ValueError(f"another trainer is using {out}; wait for it to finish or stop it first") from None
+    return handle
+
+
 def checkpoint_timesteps(path: Path) -> int:
     """The step count stored inside an SB3 checkpoint archive (its ``data`` JSON).
 
@@ -311,6 +324,7 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
 
     config.validate()
     out.mkdir(parents=True, exist_ok=True)
+    lock = _lock_run_directory(out)  # held until this process ends
     checkpoint_path = out / "checkpoint.zip"
     config_path = out / "config.json"
     if config_path.exists() and json.loads(config_path.read_text()) != asdict(config) and checkpoint_path.exists():
@@ -367,4 +381,5 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
                                                "config": asdict(config),
                                                "timesteps": int(model.num_timesteps), "judge_backend": backend,
                                                "judge_fallbacks": fallbacks})
+    lock.close()
     return policy_path

@@ -130,8 +130,16 @@ def test_experiment_trains_in_rounds_evaluates_and_tabulates(tmp_path):
         assert evaluation["episodes"] == 2 and evaluation["policy_timesteps"] == trained
         config_json = json.loads((run / "config.json").read_text())
         assert config_json["seed_pool"] == 20 and config_json["policy_net"] == "attention"
+        assert json.loads((run / "validation.json").read_text())["episodes"] == 1  # half the evaluation's
     text = table.read_text()
     assert "Welch p" in text and "converged" in text and (tmp_path / "convergence.png").stat().st_size > 0
+    from road_policy_node.experiment import ship
+
+    models = tmp_path / "models"
+    models.mkdir()
+    shipped = ship("roundabout", tmp_path, models, "road experiment ...")
+    manifest = json.loads((models / "policy_roundabout_road.json").read_text())
+    assert manifest["seed"] == 0 and manifest["validation"]["episodes"] == 1 and len(shipped) == 8
 
 
 def test_the_driver_recovers_from_a_foreign_reset_and_a_listener_that_is_not_the_simulator(ros_context):
@@ -257,3 +265,15 @@ def test_a_trainer_killed_between_checkpoints_resumes_from_the_last_one(tmp_path
     keys = [(r["env"], r["episode"]) for r in rows]
     assert len(keys) == len(set(keys)), "an episode was logged twice across the kill and resume"
     assert json.loads((out / "manifest.json").read_text())["timesteps"] == kept + 128
+
+
+def test_a_run_directory_takes_one_trainer(tmp_path):
+    from road_policy_node.train import _lock_run_directory
+
+    held = _lock_run_directory(tmp_path)
+    try:
+        with pytest.raises(ValueError, match="another trainer is using"):
+            train(TrainConfig(scenario="roundabout", total_steps=64, n_steps=64, sims=1, kg_uri="memory"), tmp_path)
+    finally:
+        held.close()
+    _lock_run_directory(tmp_path).close()  # free again once the holder is gone

@@ -295,8 +295,10 @@ def write_table(config: ExperimentConfig, out: Path, records: dict) -> Path:
         summary["judge_backend"] = ",".join(sorted({r["judge_backend"] for r in results}))
         rows.append(summary)
     tests = {column: welch_test(per_seed["road"][column], per_seed["baseline"][column]) for column in COLUMNS}
-    lines = [f"# {config.scenario}: ROAD vs baseline ({config.seeds} seeds per reward, {config.episodes} evaluation "
-             f"episodes each, seeds outside the {config.seed_pool}-scenario training pool)",
+    seeds_used = (f"seeds outside the {config.seed_pool}-scenario training pool" if config.seed_pool
+                  else "fresh simulator seeds in training and evaluation")
+    lines = [f"# {config.scenario}: ROAD vs baseline ({config.seeds} seed(s) per reward, {config.episodes} evaluation "
+             f"episodes each, {seeds_used})",
              "", "Mean and 95% interval over seeds. CR/TO/SU/OR over episodes; PR/SH/SE over crashes, as judged by the "
              f"{rows[0]['judge_backend']} backend. Steps: training steps reached; converged: runs whose success over "
              f"the last 20 % of training moved by at most 2 points (cap {config.max_steps}).", "",

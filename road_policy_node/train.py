@@ -271,8 +271,11 @@ def make_callbacks(out: Path, config: TrainConfig, start_timesteps: int):
         def _on_training_start(self) -> None:
             # PPO finishes the rollout it is in: the run ends on a multiple of the rollout length.
             total = -(-config.total_steps // config.n_steps) * config.n_steps
+            # Into a log file (road experiment's trainers) the bar updates every 30 s, not 10 times a
+            # second: a 300k-step run's log stays kilobytes, small enough to commit with the run.
             self.bar = tqdm(total=total, initial=self.model.num_timesteps, unit="step",
-                            desc=f"PPO {config.scenario}/{config.reward}/seed{config.seed}", dynamic_ncols=True)
+                            desc=f"PPO {config.scenario}/{config.reward}/seed{config.seed}", dynamic_ncols=True,
+                            mininterval=0.1 if sys.stderr.isatty() else 30.0)
             self.returns = [0.0] * self.training_env.num_envs
             new = not self.log_path.exists()
             self.log = self.log_path.open("a", newline="")

@@ -99,9 +99,12 @@ class EgoAttentionExtractor(BaseFeaturesExtractor):
         return weights.squeeze(1)
 
 
-def policy_kwargs(policy_net: str, net_arch: list, vehicles: int, features: list[str]) -> dict:
+def policy_kwargs(policy_net: str, net_arch: list, vehicles: int, features: list[str],
+                  share_extractor: bool = True) -> dict:
     """``policy_kwargs`` of SB3's ActorCriticPolicy for ``policy_net`` (attention | mlp).
 
+    ``share_extractor``: one attention extractor for the policy and the value head (SB3's default),
+    or one each, so the value loss (returns of tens) cannot reshape the features the policy reads.
     Plain types only besides the class, so the same dict rebuilds a saved policy (policy_io).
     """
     if policy_net not in POLICY_NETS:
@@ -109,5 +112,6 @@ def policy_kwargs(policy_net: str, net_arch: list, vehicles: int, features: list
     kwargs = {"net_arch": dict(net_arch) if isinstance(net_arch, dict) else list(net_arch)}
     if policy_net == "attention":
         kwargs.update(features_extractor_class=EgoAttentionExtractor,
-                      features_extractor_kwargs={"vehicles": int(vehicles), "features": list(features)})
+                      features_extractor_kwargs={"vehicles": int(vehicles), "features": list(features)},
+                      share_features_extractor=bool(share_extractor))
     return kwargs

@@ -32,6 +32,7 @@ def save_policy(model, path: Path, metadata: dict) -> str:
     policy_net = "attention" if isinstance(model.policy.features_extractor, EgoAttentionExtractor) else "mlp"
     atomic.torch_save({"format": FORMAT, "state_dict": state,
                        "metadata": {**metadata, "policy_net": policy_net,
+                                    "share_extractor": bool(model.policy.share_features_extractor),
                                     "net_arch": dict(net_arch) if isinstance(net_arch, dict) else list(net_arch)}},
                       path)
     return atomic.sha256(path)
@@ -75,7 +76,8 @@ def load_policy(path: str | Path) -> LoadedPolicy:
     observation_space, action_space = scenario_spaces(metadata["scenario"])
     vehicles, features = observation_layout(metadata["scenario"])
     policy = ActorCriticPolicy(observation_space, action_space, lr_schedule=lambda _: 0.0,
-                               **policy_kwargs(policy_net, metadata["net_arch"], vehicles, list(features)))
+                               **policy_kwargs(policy_net, metadata["net_arch"], vehicles, list(features),
+                                               share_extractor=bool(metadata.get("share_extractor", True))))
     try:
         policy.load_state_dict(saved["state_dict"])
     except RuntimeError as exc:

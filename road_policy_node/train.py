@@ -63,6 +63,8 @@ class TrainConfig:
     policy_net: str = "attention"
     """attention: ego-attention over the vehicles' rows (road_policy_node.attention) | mlp: SB3's MLP on
     the flat table."""
+    share_extractor: bool = True
+    """Attention: one extractor for policy and value (SB3's default) or one each."""
     net_arch: list = field(default_factory=lambda: [64, 64])
     """Hidden layers of the policy and value heads (after the attention extractor, if any)."""
     checkpoint_every: int = 10_000
@@ -352,7 +354,8 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
         vehicles, features = observation_layout(config.scenario)
         model = PPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
                     batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, seed=config.seed,
-                    policy_kwargs=policy_kwargs(config.policy_net, config.net_arch, vehicles, list(features)),
+                    policy_kwargs=policy_kwargs(config.policy_net, config.net_arch, vehicles, list(features),
+                                                config.share_extractor),
                     tensorboard_log=str(out / "tensorboard"),
                     device="cpu", verbose=0)
         if resuming:

@@ -112,7 +112,8 @@ def test_it_learns_which_of_many_vehicles_matters():
     assert accuracy >= 0.9 and accuracy > majority + 0.1, (accuracy, majority)
 
 
-def test_an_attention_policy_round_trips_through_a_policy_file(tmp_path):
+@pytest.mark.parametrize("share", [True, False])
+def test_an_attention_policy_round_trips_through_a_policy_file(tmp_path, share):
     observation_space, action_space = scenario_spaces("roundabout")
     vehicles, features = observation_layout("roundabout")
 
@@ -120,12 +121,12 @@ def test_an_attention_policy_round_trips_through_a_policy_file(tmp_path):
         def __init__(self):
             self.observation_space, self.action_space = observation_space, action_space
 
-    model = PPO("MlpPolicy", Spaces(), policy_kwargs=policy_kwargs("attention", [16], vehicles, list(features)),
+    model = PPO("MlpPolicy", Spaces(), policy_kwargs=policy_kwargs("attention", [16], vehicles, list(features), share),
                 seed=0, device="cpu")
     path = tmp_path / "policy.pt"
     save_policy(model, path, {"scenario": "roundabout", "reward": "road"})
     loaded = load_policy(path)
-    assert loaded.metadata["policy_net"] == "attention"
+    assert loaded.metadata["policy_net"] == "attention" and loaded.metadata["share_extractor"] is share
     obs = np.random.default_rng(0).uniform(-1, 1, observation_space.shape).astype(np.float32)
     expected, _ = model.policy.predict(obs, deterministic=True)
     assert loaded.act(obs) == int(expected)

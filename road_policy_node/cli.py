@@ -17,8 +17,9 @@ def _train_args(parser) -> None:
                         help="road: crash penalty scaled by the judge's liability ratio; baseline: uniform")
     parser.add_argument("--total-steps", type=int, default=defaults.total_steps, help=f"(default {defaults.total_steps})")
     parser.add_argument("--seed", type=int, default=defaults.seed)
-    parser.add_argument("--separate-extractors", dest="share_extractor", action="store_false",
-                        help="attention: one extractor for the policy and one for the value head (default: shared)")
+    parser.add_argument("--shared-extractor", dest="share_extractor", action="store_true",
+                        help="attention: one extractor for the policy and the value head (SB3's default) instead of "
+                             "one each (ROAD's default: shared, the value loss drowned the policy's features)")
     parser.add_argument("--seed-pool", type=int, default=defaults.seed_pool,
                         help="train on a fixed pool of this many simulator seeds (Table 3: 2000); 0: a fresh seed per "
                              f"episode (default {defaults.seed_pool})")

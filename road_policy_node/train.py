@@ -63,8 +63,11 @@ class TrainConfig:
     policy_net: str = "attention"
     """attention: ego-attention over the vehicles' rows (road_policy_node.attention) | mlp: SB3's MLP on
     the flat table."""
-    share_extractor: bool = True
-    """Attention: one extractor for policy and value (SB3's default) or one each."""
+    share_extractor: bool = False
+    """Attention: one extractor for the policy and one for the value head (default), or one shared
+    (SB3's default). Shared, the value loss reshaped the features the policy reads: seed 0 on the
+    roundabout reached 55-70 % training success in 100k steps shared, 80-90 % by 20k separate
+    (docs/policy.md)."""
     net_arch: list = field(default_factory=lambda: [64, 64])
     """Hidden layers of the policy and value heads (after the attention extractor, if any)."""
     checkpoint_every: int = 10_000
@@ -105,7 +108,7 @@ class TrainConfig:
                 raise ValueError(f"{name}={getattr(self, name)!r} is invalid: expected {expected}")
 
 
-FIELDS_BEFORE_THEY_EXISTED = {"policy_net": "mlp"}
+FIELDS_BEFORE_THEY_EXISTED = {"policy_net": "mlp", "share_extractor": True}
 """How runs written before a TrainConfig field existed behaved, where that differs from its default."""
 
 

@@ -155,7 +155,11 @@ def train_to_convergence(config: ExperimentConfig, out: Path) -> dict:
         for reward, seed in runs:
             run_dir = out / "runs" / f"{reward}_s{seed}"
             state = convergence(run_dir / "episodes.csv")
-            record = {**(state.as_dict() if state else {"converged": False}), "max_steps": config.max_steps}
+            if state is not None:
+                record = {**state.as_dict(), "max_steps": config.max_steps}
+            else:  # too few episodes in the last fifth of training to compare its halves
+                record = {"timesteps": _trained_steps(run_dir), "converged": False, "max_steps": config.max_steps,
+                          "note": "too few episodes in the last 20 % of training to tell"}
             if not record["converged"] and target[(reward, seed)] < config.max_steps:
                 target[(reward, seed)] = min(target[(reward, seed)] + config.step_increment, config.max_steps)
                 extended = True

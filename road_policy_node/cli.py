@@ -169,6 +169,8 @@ def register(subparsers) -> None:
                             help=f"training scenarios (Table 3: {paper.seed_pool} seeds from {paper.seed_pool_start})")
     experiment.add_argument("--seed-pool-start", type=int, default=paper.seed_pool_start)
     experiment.add_argument("--policy-net", choices=["attention", "mlp"], default=paper.policy_net)
+    experiment.add_argument("--shared-extractor", dest="share_extractor", action="store_true",
+                            help="attention: one extractor for the policy and the value head (SB3's default)")
     experiment.add_argument("--eval-seed", type=int, default=paper.eval_seed, help="base seed of the evaluation episodes")
     experiment.add_argument("--validation-seed", type=int, default=paper.validation_seed,
                             help="base seed of the validation episodes that choose the shipped seed")

@@ -95,6 +95,8 @@ class ExperimentConfig:
     """Training scenarios (Table 3: 2000 from seed 5)."""
     seed_pool_start: int = 5
     policy_net: str = "attention"
+    share_extractor: bool = False
+    """Attention: one extractor for policy and value (SB3's default) instead of one each."""
     eval_seed: int = 5000
     """Base seed of the evaluation's episodes (32-bit seeds; outside the pool, see SimConfig.seed_pool)."""
     validation_seed: int = 7000
@@ -119,7 +121,7 @@ def _train_command(config: ExperimentConfig, reward: str, seed: int, steps: int,
             "--seed", str(seed), "--total-steps", str(steps), "--sims", str(config.sims), "--core", config.core,
             "--backend", config.backend, "--n-steps", str(config.n_steps), "--policy-net", config.policy_net,
             "--seed-pool", str(config.seed_pool), "--seed-pool-start", str(config.seed_pool_start),
-            "--out", str(run_dir),
+            "--out", str(run_dir), *(["--shared-extractor"] if config.share_extractor else []),
             # parallel processes cannot share the embedded server's directory: rules from the KG files
             "--kg-uri", "memory" if config.parallel > 1 else ""]
 

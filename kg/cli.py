@@ -200,9 +200,10 @@ def cmd_query(args) -> int:
     from kg import conditions
 
     text = " ".join(args.words).strip()
-    if len(text.encode("utf-8", "surrogatepass")) > QUERY_LIMIT_BYTES:
-        print(f"road kg query: the query is {len(text.encode('utf-8', 'surrogatepass'))} bytes; node ids and "
-              f"scene words fit in {QUERY_LIMIT_BYTES}", file=sys.stderr)
+    size = len(text.encode("utf-8", "surrogatepass"))
+    if size > QUERY_LIMIT_BYTES:
+        print(f"road kg query: the query is {size} bytes; node ids and scene words fit in {QUERY_LIMIT_BYTES}",
+              file=sys.stderr)
         return 2
     with open_store(args) as store:
         if store.meta() is None:

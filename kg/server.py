@@ -48,12 +48,8 @@ class ServerError(RuntimeError):
 BOLT_PORT_RANGE = (20000, 32767)
 
 
-def free_port(port_range: tuple[int, int] | None = None) -> int:
-    """A local port nobody listens on: any ephemeral one, or one from ``port_range``."""
-    if port_range is None:
-        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as probe:
-            probe.bind(("127.0.0.1", 0))
-            return probe.getsockname()[1]
+def free_port(port_range: tuple[int, int]) -> int:
+    """A local port from ``port_range`` nobody listens on."""
     rng = random.Random()
     for _ in range(200):
         port = rng.randint(*port_range)

@@ -88,7 +88,7 @@ class _StrictIntegerKeyword:
 
 
 def _strict_integer_check(validator, enabled, instance, schema):
-    if enabled and isinstance(instance, float):
+    if enabled and not _is_strict_integer(instance):
         yield jsonschema.ValidationError(f"{instance!r} is not an integer literal")
 
 

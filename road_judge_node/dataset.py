@@ -107,7 +107,7 @@ class DatasetConfig:
     generate`` uses INTERSECTION_LEAD_FRACTION); datasets made before leaders have none."""
 
     def validate(self) -> None:
-        from road_sim_node.session import SCENARIOS
+        from road_sim_node.session import SCENARIOS, check_fields
 
         checks = [
             (self.scenario in SCENARIOS, "scenario", f"one of {SCENARIOS}"),
@@ -120,9 +120,7 @@ class DatasetConfig:
             (self.lead_fraction == 0.0 or self.scenario == "intersection", "lead_fraction",
              "0 outside the intersection (only the intersection has leaders)"),
         ]
-        for ok, name, expected in checks:
-            if not ok:
-                raise ValueError(f"dataset config {name}={getattr(self, name)!r} is invalid: expected {expected}")
+        check_fields(self, checks, "dataset config ")
 
     def resolved_core(self) -> str:
         if self.core != "auto":

@@ -28,12 +28,17 @@ class Curve:
     episodes: int
 
 
+def episode_rows(log: Path) -> list[dict]:
+    """The rows of a run's ``episodes.csv`` (``road_policy_node.train.EPISODE_FIELDS``); [] if absent."""
+    if not log.exists():
+        return []
+    with log.open() as handle:
+        return list(csv.DictReader(handle))
+
+
 def read_curve(log: Path, window: int = 100) -> Curve | None:
     """Rolling success and crash rates over ``window`` episodes (fewer at the start); None if empty."""
-    if not log.exists():
-        return None
-    with log.open() as handle:
-        rows = list(csv.DictReader(handle))
+    rows = episode_rows(log)
     if len(rows) < 2:
         return None
     steps = np.array([int(r["timesteps"]) for r in rows])
@@ -120,10 +125,7 @@ def convergence(log: Path, fraction: float = 0.2) -> Convergence | None:
     100k-step run), not a rolling curve's extremes: a 100-episode window swings by +-5 points on
     binomial noise alone at a 50 % success rate, so its range would never settle within 2 points.
     """
-    if not log.exists():
-        return None
-    with log.open() as handle:
-        rows = [(int(r["timesteps"]), r["outcome"] == "arrival") for r in csv.DictReader(handle)]
+    rows = [(int(r["timesteps"]), r["outcome"] == "arrival") for r in episode_rows(log)]
     if not rows:
         return None
     end = max(step for step, _ in rows)

@@ -103,6 +103,8 @@ class ExperimentConfig:
     """Base seed of the validation episodes that pick the shipped seed (apart from the evaluation's)."""
 
     def validate(self) -> None:
+        from road_sim_node.session import check_fields
+
         checks = [
             (self.seeds >= 1, "seeds", ">= 1"), (self.steps >= 1, "steps", ">= 1"),
             (self.max_steps >= self.steps, "max_steps", f">= steps ({self.steps})"),
@@ -111,9 +113,12 @@ class ExperimentConfig:
             (self.n_steps >= 2 and self.n_steps % self.sims == 0, "n_steps", f">= 2 and divisible by sims ({self.sims})"),
             (self.seed_pool >= 0 and self.seed_pool_start >= 0 and self.eval_seed >= 0, "seed_pool", "seeds >= 0"),
         ]
-        for ok, name, expected in checks:
-            if not ok:
-                raise ValueError(f"{name}={getattr(self, name)!r} is invalid: expected {expected}")
+        check_fields(self, checks)
+
+
+def _kg_uri(config: ExperimentConfig) -> str:
+    # Parallel processes cannot share the embedded server's directory: rules from the KG files then.
+    return "memory" if config.parallel > 1 else ""
 
 
 def _train_command(config: ExperimentConfig, reward: str, seed: int, steps: int, run_dir: Path) -> list[str]:
@@ -122,8 +127,7 @@ def _train_command(config: ExperimentConfig, reward: str, seed: int, steps: int,
             "--backend", config.backend, "--n-steps", str(config.n_steps), "--policy-net", config.policy_net,
             "--seed-pool", str(config.seed_pool), "--seed-pool-start", str(config.seed_pool_start),
             "--out", str(run_dir), *(["--shared-extractor"] if config.share_extractor else []),
-            # parallel processes cannot share the embedded server's directory: rules from the KG files
-            "--kg-uri", "memory" if config.parallel > 1 else ""]
+            "--kg-uri", _kg_uri(config)]
 
 
 def _trained_steps(run_dir: Path) -> int:
@@ -175,7 +179,7 @@ def _evaluate_command(config: ExperimentConfig, run_dir: Path, seed: int, episod
     return [sys.executable, "-m", "road.cli", "evaluate", "--policy", str(run_dir / "policy.pt"),
             "--scenario", config.scenario, "--episodes", str(episodes), "--seed", str(seed), "--sims", str(config.sims),
             "--core", config.core, "--backend", config.backend, "--json",
-            "--kg-uri", "memory" if config.parallel > 1 else "", "--output", str(output)]
+            "--kg-uri", _kg_uri(config), "--output", str(output)]
 
 
 def run_experiment(config: ExperimentConfig, out: Path) -> Path:

@@ -14,8 +14,10 @@ import csv
 import io
 import json
 import os
+import signal
 import subprocess
 import sys
+import tempfile
 import time
 from contextlib import ExitStack
 from dataclasses import asdict, dataclass, field
@@ -83,6 +85,7 @@ class TrainConfig:
     def validate(self) -> None:
         """ValueError naming the first field out of its range."""
         from road_policy_node.attention import POLICY_NETS
+        from road_sim_node.session import check_fields
 
         checks = [
             (self.scenario in ("intersection", "roundabout"), "scenario", "intersection or roundabout"),
@@ -103,9 +106,7 @@ class TrainConfig:
             (self.seed >= 0 and self.seed_pool >= 0 and self.seed_pool_start >= 0, "seed", "seed, seed_pool and seed_pool_start >= 0"),
             (all(isinstance(width, int) and width >= 1 for width in self.net_arch), "net_arch", "positive layer widths"),
         ]
-        for ok, name, expected in checks:
-            if not ok:
-                raise ValueError(f"{name}={getattr(self, name)!r} is invalid: expected {expected}")
+        check_fields(self, checks)
 
 
 FIELDS_BEFORE_THEY_EXISTED = {"policy_net": "mlp", "share_extractor": True}
@@ -129,8 +130,6 @@ class SimulatorProcesses:
         from road.graph import NodeSpec
         from road.launch import start_node_process
 
-        import tempfile
-
         self.namespaces = [f"/{run_name}/sim{i}" for i in range(count)]
         self.processes = []
         # stderr into files, not pipes: a pipe nobody reads fills after 64 KB of log lines and then
@@ -146,8 +145,6 @@ class SimulatorProcesses:
     def check(self) -> None:
         for namespace, proc, log in zip(self.namespaces, self.processes, self.logs):
             if proc.poll() is not None:
-                import signal
-
                 how = (f"was killed by {signal.Signals(-proc.returncode).name}" if proc.returncode < 0
                        else f"exited with code {proc.returncode}")
                 log.seek(0)
@@ -213,10 +210,11 @@ def build_graph_env(config: TrainConfig, namespaces: list[str], stack: ExitStack
 def _truncate_episode_log(path: Path, timesteps: int, envs: int) -> list[int]:
     """Drop episodes logged after the checkpoint we resume from (they will be run again); returns
     the episode number each simulator continues with, so resumed episodes get new seeds."""
+    from road_policy_node.curves import episode_rows
+
     if not path.exists():
         return [0] * envs
-    with path.open() as handle:
-        rows = [row for row in csv.DictReader(handle) if int(row["timesteps"]) <= timesteps]
+    rows = [row for row in episode_rows(path) if int(row["timesteps"]) <= timesteps]
     following = [0] * envs
     for row in rows:
         env = int(row["env"])

@@ -84,9 +84,15 @@ class SimConfig:
             (self.seed_pool >= 0, "seed_pool", ">= 0 (0: no pool)"),
             (self.seed_pool_start >= 0, "seed_pool_start", ">= 0"),
         ]
-        for ok, name, expected in checks:
-            if not ok:
-                raise ValueError(f"{name}={getattr(self, name)!r} is invalid: expected {expected}")
+        check_fields(self, checks)
+
+
+def check_fields(config, checks, what: str = "") -> None:
+    """ValueError naming the first failing ``(ok, field, expected)`` check of ``config``, as
+    '<what><field>=<value> is invalid: expected <expected>'. The one form every ROAD config uses."""
+    for ok, name, expected in checks:
+        if not ok:
+            raise ValueError(f"{what}{name}={getattr(config, name)!r} is invalid: expected {expected}")
 
 
 def env_config(config: SimConfig) -> dict:

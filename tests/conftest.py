@@ -6,7 +6,9 @@ which inherits the environment) uses it.
 
 import os
 
-os.environ["ROS_DOMAIN_ID"] = str(100 + os.getpid() % 100)
+# Domains 10-99: `road experiment` gives its trainers 150-229, so tests never join a running
+# experiment's graph on the same machine.
+os.environ["ROS_DOMAIN_ID"] = str(10 + os.getpid() % 90)
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 

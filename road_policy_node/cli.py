@@ -74,6 +74,15 @@ def cmd_curves(args) -> int:
     return 0
 
 
+def cmd_behaviour(args) -> int:
+    from road_policy_node.behaviour import write_report
+
+    for path in write_report(dict(args.policy), args.scenario, args.episodes, args.seed, args.out, core=args.core,
+                             strip_at=args.strip_seed):
+        print(f"written {path}")
+    return 0
+
+
 def cmd_evaluate(args) -> int:
     from road_policy_node.evaluate import evaluate, print_result
 
@@ -123,6 +132,23 @@ def register(subparsers) -> None:
     curves.add_argument("--window", type=int, default=100, help="episodes per rolling window (default 100)")
     curves.add_argument("--title", default="", help="figure title")
     curves.set_defaults(func=cmd_curves)
+    behaviour = verbs.add_parser(
+        "behaviour", help="yield / proceed rates at conflict points, time to enter, key-frame strips",
+        description="Runs each policy in-process on the same simulator seeds and finds every encounter: the ego "
+                    "and a vehicle whose routes meet, both near the point at once. The law (kg/right_of_way.py: "
+                    "R52.i1, i3, i4 at the intersection, R51.i2 at the roundabout) says who may go first; the "
+                    "tracks say who did. Writes OUT/behaviour_<scenario>.{md,json,png} and a key-frame strip of one "
+                    "seed, one row per policy (the first seed where they differ, or --strip-seed).")
+    behaviour.add_argument("--policy", type=_labelled_run, action="append", required=True, metavar="LABEL=POLICY_PT",
+                           help="a labelled policy file (repeat: e.g. road=... baseline=...)")
+    behaviour.add_argument("--scenario", choices=["intersection", "roundabout"], required=True)
+    behaviour.add_argument("--episodes", type=int, default=100, help="episodes per policy (default 100)")
+    behaviour.add_argument("--seed", type=int, default=5000,
+                           help="first simulator seed (default 5000, road experiment's evaluation seeds)")
+    behaviour.add_argument("--core", choices=["stock", "fast"], default="fast")
+    behaviour.add_argument("--strip-seed", type=int, default=None, help="seed of the key-frame strip")
+    behaviour.add_argument("--out", type=Path, required=True, help="directory to write into")
+    behaviour.set_defaults(func=cmd_behaviour)
 
     evaluate = subparsers.add_parser("evaluate", help="Table 6 columns (CR TO SU, PR SH SE) for a policy",
                                      description="Runs EPISODES episodes through sim + judge nodes and prints crash, "

@@ -34,6 +34,8 @@ def _train_args(parser) -> None:
     parser.add_argument("--core", choices=["stock", "fast"], default=defaults.core, help="simulation core")
     parser.add_argument("--n-steps", type=int, default=defaults.n_steps, help="rollout length per update, all simulators (Table 3: 4096)")
     parser.add_argument("--learning-rate", type=float, default=defaults.learning_rate)
+    parser.add_argument("--ent-coef", type=float, default=defaults.ent_coef,
+                        help=f"entropy bonus in PPO's loss (default {defaults.ent_coef})")
     parser.add_argument("--checkpoint-every", type=int, default=defaults.checkpoint_every)
     parser.add_argument("--kg-uri", default=defaults.kg_uri,
                         help="rule backend's KG: '' embedded FalkorDB (default), bolt://..., or memory")

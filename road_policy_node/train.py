@@ -62,6 +62,8 @@ class TrainConfig:
     """PPO epochs per update."""
     gamma: float = 0.99
     """Discount."""
+    ent_coef: float = 0.0
+    """Entropy bonus of PPO's loss (SB3's default 0)."""
     policy_net: str = "attention"
     """attention: ego-attention over the vehicles' rows (road_policy_node.attention) | mlp: SB3's MLP on
     the flat table."""
@@ -100,6 +102,7 @@ class TrainConfig:
             (self.n_epochs >= 1, "n_epochs", ">= 1"),
             (0.0 < self.learning_rate < 1.0, "learning_rate", "in (0, 1)"),
             (0.0 < self.gamma <= 1.0, "gamma", "in (0, 1]"),
+            (0.0 <= self.ent_coef <= 1.0, "ent_coef", "in [0, 1]"),
             (self.checkpoint_every >= 1, "checkpoint_every", ">= 1"),
             (self.verdict_timeout_s > 0, "verdict_timeout_s", "> 0"),
             (0.0 < self.density <= 3.0, "density", "in (0, 3]"),
@@ -354,7 +357,8 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
         env, backend = build_graph_env(config, sims.namespaces, stack, config.reward, first_episodes, sims.check)
         vehicles, features = observation_layout(config.scenario)
         model = PPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
-                    batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, seed=config.seed,
+                    batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, ent_coef=config.ent_coef,
+                    seed=config.seed,
                     policy_kwargs=policy_kwargs(config.policy_net, config.net_arch, vehicles, list(features),
                                                 config.share_extractor),
                     tensorboard_log=str(out / "tensorboard"),

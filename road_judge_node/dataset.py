@@ -36,14 +36,14 @@ from pathlib import Path
 
 import numpy as np
 
-from road import atomic
+from road_runtime import atomic
 from road_sim_node.frame_style import BEV_STYLE, recorded_style
 
 CLASSES = ("primary", "shared", "secondary")
 SPLITS = ("train", "val", "test")
 SPLIT_FRACTIONS = {"train": 0.8, "val": 0.1, "test": 0.1}
 BEHAVIOUR_WEIGHTS = {"aggressive": 0.4, "random": 0.25, "cautious": 0.2, "idle": 0.15}
-"""Ego behaviours drawn per episode (road_policy_node.scripted): aggressive egos mostly cause crashes,
+"""Ego behaviours drawn per episode (road_sim_node.scripted): aggressive egos mostly cause crashes,
 cautious and idle ones mostly suffer them (random ones often time out, so they get less weight)."""
 DENSITIES = (0.6, 1.0, 1.5, 2.0)
 """Traffic densities drawn per episode (relative to highway-env's defaults)."""
@@ -266,7 +266,7 @@ class EpisodeRunner:
         """(episode line, PNG bytes of the crash frame or None)."""
         import cv2
 
-        from road_policy_node.scripted import ScriptedDriver
+        from road_sim_node.scripted import ScriptedDriver
 
         session = self._session(plan)
         driver = ScriptedDriver(plan.behaviour, plan.driver_seed)
@@ -416,7 +416,7 @@ def dataset_hash(directory: Path) -> str:
 
 
 # --- generation ----------------------------------------------------------------------------
-SIM_SOURCES = ("road_sim_node", "road_policy_node/scripted.py", "msgs_json/schemas")
+SIM_SOURCES = ("road_sim_node", "msgs_json/schemas")
 """What decides a collision's frame and payload; hashed into the manifest's sim_version."""
 
 

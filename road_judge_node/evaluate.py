@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from road import atomic
+from road_runtime import atomic
 from road_judge_node.classifier import CLASSES, LiabilityClassifier, ModelFileError, fact_value, frame_mismatch
 from road_judge_node.dataset import DatasetError, command_line, dataset_hash, load_manifest, load_samples
 from road_judge_node.train import manifest_path_of, metrics_of

@@ -19,7 +19,7 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import Float32
 
 from msgs_json import topics
-from road.ros_support import MessageGate, declare_seconds, image_array, qos, stamp_key
+from road_runtime.ros_support import MessageGate, declare_seconds, image_array, qos, stamp_key
 from road_judge_node.backends import BackendError, RulesBackend, VitBackend, default_model_path
 
 FRAMES_KEPT = 16

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from road import atomic
+from road_runtime import atomic
 from road_judge_node import classifier as clf
 from road_judge_node.dataset import CLASSES, DatasetError, command_line, dataset_hash, load_manifest, load_samples
 

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from road import atomic
+from road_runtime import atomic
 
 
 @dataclass

@@ -5,7 +5,7 @@ from __future__ import annotations
 from rcl_interfaces.msg import ParameterDescriptor
 
 from road_policy_node.lockstep import LockStepDriver
-from road_policy_node.scripted import DRIVERS, ScriptedDriver
+from road_sim_node.scripted import DRIVERS, ScriptedDriver
 
 
 class DriverNode(LockStepDriver):

@@ -21,7 +21,7 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 from msgs_json import topics
-from road.ros_support import MessageGate
+from road_runtime.ros_support import MessageGate
 from road_policy_node.reward import RewardConfig, reward_terms
 from road_sim_node.session import SimConfig, make_env
 
@@ -181,7 +181,7 @@ class _Graph:
 
         self.health_check = health_check
         """Called about once a second while waiting; raises when a simulator process has died."""
-        from road.executor import executor_class
+        from road_runtime.executor import executor_class
 
         executor_type = executor_class()  # before the context: a bad ROAD_EXECUTOR leaves nothing to clean up
         self.rclpy = rclpy

@@ -8,7 +8,7 @@ from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
 from msgs_json import topics
-from road.ros_support import MessageGate, declare_seconds
+from road_runtime.ros_support import MessageGate, declare_seconds
 
 
 class LockStepDriver(Node):

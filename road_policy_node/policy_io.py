@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from road import atomic
+from road_runtime import atomic
 
 FORMAT = "road-policy/1"
 

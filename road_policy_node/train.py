@@ -23,7 +23,7 @@ from contextlib import ExitStack
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
-from road import atomic
+from road_runtime import atomic
 from road_policy_node.reward import RewardConfig
 
 EPISODE_FIELDS = ["timesteps", "env", "episode", "steps", "outcome", "return", "liability_class", "verdict_source"]

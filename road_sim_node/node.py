@@ -15,7 +15,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 
 from msgs_json import topics
-from road.ros_support import MessageGate, image_message
+from road_runtime.ros_support import MessageGate, image_message
 from road_sim_node.session import SimConfig, SimSession
 
 PARAMETER_RANGES = {

@@ -9,7 +9,7 @@ from rclpy.node import Node
 from std_msgs.msg import String
 
 from msgs_json import codec, topics
-from road.ros_support import MESSAGE_CLASSES, qos
+from road_runtime.ros_support import MESSAGE_CLASSES, qos
 
 
 class Probe(Node):

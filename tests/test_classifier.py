@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import torch
 
-from road import atomic
+from road_runtime import atomic
 from road_judge_node import classifier as clf
 from road_judge_node import dataset
 from road_judge_node.classifier import CLASSES, LiabilityClassifier, ModelFileError
@@ -93,7 +93,7 @@ def test_checkpoint_loads_with_weights_only_and_carries_metadata(trained):
     assert metadata["metrics"]["val"]["accuracy"] is not None
     assert metadata["made_by"]["command"]
     manifest = json.loads(model_path.with_name("judge_intersection.manifest.json").read_text())
-    from road.atomic import sha256
+    from road_runtime.atomic import sha256
 
     assert manifest["sha256"] == sha256(model_path)
     assert model_path.with_name("judge_intersection.curves.png").is_file()

@@ -8,8 +8,8 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import String
 
 from msgs_json import codec, topics
-from road.executor import make_executor
-from road.ros_support import image_message, qos
+from road_runtime.executor import make_executor
+from road_runtime.ros_support import image_message, qos
 from road_judge_node.backends import BackendError
 from road_judge_node.node import JudgeNode
 from road_sim_node.node import SimNode

@@ -7,8 +7,8 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
 from msgs_json import codec, topics
-from road.executor import make_executor
-from road.ros_support import MessageGate, image_array, qos, quote
+from road_runtime.executor import make_executor
+from road_runtime.ros_support import MessageGate, image_array, qos, quote
 from ros_helpers import Probe, spin_until
 
 

@@ -8,7 +8,7 @@ from stable_baselines3 import PPO
 
 from road.graph import parse_graph
 from road.launch import GraphRunner
-from road_policy_node.evaluate import evaluate
+from road.evaluate import evaluate
 from road_policy_node.graph_env import scenario_spaces
 from road_policy_node.policy_io import save_policy
 from road_policy_node.train import TrainConfig, checkpoint_timesteps, train
@@ -82,7 +82,7 @@ def test_training_resumes_from_its_checkpoint_without_duplicating_episodes(tmp_p
 
 
 def test_welch_test_matches_the_t_distribution():
-    from road_policy_node.experiment import _regularized_beta, welch_test
+    from road.experiment import _regularized_beta, welch_test
 
     # t = 2.228139 is the two-sided 5 % quantile at 10 degrees of freedom (and 2.570582 at 5).
     for t, df in ((2.228139, 10), (2.570582, 5)):
@@ -112,7 +112,7 @@ def test_convergence_compares_the_halves_of_the_last_fifth(tmp_path):
 
 
 def test_experiment_trains_in_rounds_evaluates_and_tabulates(tmp_path):
-    from road_policy_node.experiment import ExperimentConfig, run_experiment
+    from road.experiment import ExperimentConfig, run_experiment
 
     config = ExperimentConfig(scenario="roundabout", seeds=1, steps=64, max_steps=128, step_increment=64,
                               episodes=2, parallel=2, sims=1, core="fast", backend="rules", n_steps=64,
@@ -133,7 +133,7 @@ def test_experiment_trains_in_rounds_evaluates_and_tabulates(tmp_path):
         assert json.loads((run / "validation.json").read_text())["episodes"] == 1  # half the evaluation's
     text = table.read_text()
     assert "Welch p" in text and "converged" in text and (tmp_path / "convergence.png").stat().st_size > 0
-    from road_policy_node.experiment import ship
+    from road.experiment import ship
 
     models = tmp_path / "models"
     models.mkdir()
@@ -148,8 +148,8 @@ def test_the_driver_recovers_from_a_foreign_reset_and_a_listener_that_is_not_the
     from std_msgs.msg import String
 
     from msgs_json import codec, topics
-    from road.executor import make_executor
-    from road.ros_support import qos
+    from road_runtime.executor import make_executor
+    from road_runtime.ros_support import qos
     from road_policy_node.driver_node import DriverNode
     from road_sim_node.node import SimNode
     from ros_helpers import spin_until

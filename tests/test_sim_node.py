@@ -6,8 +6,8 @@ import pytest
 from rclpy.parameter import Parameter
 
 from msgs_json import topics
-from road.executor import make_executor
-from road.ros_support import image_array
+from road_runtime.executor import make_executor
+from road_runtime.ros_support import image_array
 from road_sim_node.node import SimNode
 from ros_helpers import Probe, spin_until
 

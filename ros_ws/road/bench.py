@@ -42,7 +42,7 @@ def measure_graph(config: SimConfig, steps: int, timeout_s: float = 600) -> floa
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
-    from road.executor import make_executor
+    from road_runtime.executor import make_executor
     from road.graph import NodeSpec
     from road.launch import start_node_process
 

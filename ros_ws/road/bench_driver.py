@@ -9,7 +9,7 @@ from sensor_msgs.msg import Image
 
 from msgs_json import topics
 from road_sim_node.equivalence import action_sequence
-from road.ros_support import MessageGate, qos, stamp_key
+from road_runtime.ros_support import MessageGate, qos, stamp_key
 
 
 class BenchDriver(Node):

@@ -18,7 +18,7 @@ import numpy as np
 from rclpy.node import Node
 
 from msgs_json import topics
-from road.ros_support import MessageGate
+from road_runtime.ros_support import MessageGate
 
 
 def percentiles(values_ms: list[float]) -> str:
@@ -28,7 +28,7 @@ def percentiles(values_ms: list[float]) -> str:
 
 
 def collision_frames(scenario: str, count: int, seed: int) -> list[np.ndarray]:
-    from road_policy_node.scripted import ScriptedDriver
+    from road_sim_node.scripted import ScriptedDriver
     from road_sim_node.session import SimConfig, SimSession
 
     session = SimSession(SimConfig(scenario=scenario, seed=seed, density=1.5))

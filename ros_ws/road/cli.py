@@ -179,7 +179,7 @@ def _register_optional(sub, benches) -> None:
     """Command groups that live with their packages (kg/, road_judge_node/, road_policy_node/, ...)."""
     from kg import cli as kg_cli
     from road_judge_node import cli as judge_cli
-    from road_policy_node import cli as policy_cli
+    from road import policy_cli
     from road_sim_node import equivalence
 
     kg_cli.register(sub)
@@ -192,7 +192,7 @@ def _register_optional(sub, benches) -> None:
     equivalence.register(benches)
 
 
-ROAD_PACKAGES = frozenset({"road", "kg", "msgs_json", "road_sim_node", "road_judge_node", "road_policy_node"})
+ROAD_PACKAGES = frozenset({"road", "road_runtime", "kg", "msgs_json", "road_sim_node", "road_judge_node", "road_policy_node"})
 
 
 def is_bad_input(exc: BaseException) -> bool:
@@ -217,7 +217,7 @@ def one_line(exc: BaseException) -> str:
 def main(argv: list[str] | None = None) -> int:
     _ros_defaults()
     args = build_parser().parse_args(argv)
-    from road.executor import executor_choice
+    from road_runtime.executor import executor_choice
 
     try:
         executor_choice()  # a bad ROAD_EXECUTOR stops every command here, not deep inside one

@@ -22,7 +22,7 @@ from sensor_msgs.msg import Image
 from msgs_json import topics
 from road.graph import load_graph, parse_graph
 from road.launch import GraphRunner
-from road.ros_support import MessageGate, image_array, qos, stamp_key
+from road_runtime.ros_support import MessageGate, image_array, qos, stamp_key
 
 REPO = Path(__file__).resolve().parents[2]
 MODELS = REPO / "ros_ws" / "models"
@@ -166,7 +166,7 @@ def demo_specs(scenario: str, args) -> tuple[list, str]:
 
 
 def run_demo(args) -> int:
-    from road_policy_node.evaluate import TABLE_HEADER, EvaluationResult, table_row
+    from road.evaluate import TABLE_HEADER, EvaluationResult, table_row
 
     scenarios = ["intersection", "roundabout"] if args.scenario == "both" else [args.scenario]
     out = Path(args.out)

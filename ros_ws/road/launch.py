@@ -31,13 +31,13 @@ def stop_on_signals():
 
 
 class GraphRunner:
-    """Owns one rclpy Context, the nodes of a graph and the executor of ``road.executor.make_executor``."""
+    """Owns one rclpy Context, the nodes of a graph and the executor of ``road_runtime.executor.make_executor``."""
 
     def __init__(self, specs: list[NodeSpec], extra_nodes=()):
         import rclpy
         from rclpy.signals import SignalHandlerOptions
 
-        from road.executor import executor_class
+        from road_runtime.executor import executor_class
 
         executor_type = executor_class()  # before the context: a bad ROAD_EXECUTOR leaves nothing to clean up
         self.rclpy = rclpy

@@ -29,7 +29,7 @@ class TopicTool:
         self.context = rclpy.Context()
         rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node(name, context=self.context, start_parameter_services=False)
-        from road.executor import make_executor
+        from road_runtime.executor import make_executor
 
         self.executor = make_executor(self.context)
         self.executor.add_node(self.node)

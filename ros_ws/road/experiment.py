@@ -143,7 +143,7 @@ def train_to_convergence(config: ExperimentConfig, out: Path) -> dict:
     starts from what the run directories hold. Returns each run's convergence record (also written
     to ``<run>/convergence.json``).
     """
-    from road import atomic
+    from road_runtime import atomic
     from road_policy_node.curves import convergence
 
     runs = [(reward, seed) for seed in range(config.seeds) for reward in ("road", "baseline")]
@@ -217,7 +217,7 @@ def best_seed(out: Path, reward: str) -> int:
 def ship(scenario: str, out: Path, models: Path, command: str) -> list[Path]:
     """Copy each reward's best policy by validation, the table, CSV and plot of an experiment into
     ``models`` with manifests (how made, which seed and why, sha256, validation and evaluation)."""
-    from road import atomic
+    from road_runtime import atomic
 
     written = []
     for reward in ("road", "baseline"):
@@ -288,7 +288,7 @@ def welch_test(a: list[float], b: list[float]) -> tuple[float, float, float]:
 def write_table(config: ExperimentConfig, out: Path, records: dict) -> Path:
     """table.md / table.csv: per reward mean and 95 % interval over seeds of Table 6's columns,
     the training steps each reached (and how many converged), and Welch's p per column."""
-    from road import atomic
+    from road_runtime import atomic
 
     rows, per_seed = [], {}
     for reward in ("road", "baseline"):

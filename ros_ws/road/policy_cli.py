@@ -75,20 +75,20 @@ def cmd_curves(args) -> int:
 
 
 def cmd_evaluate(args) -> int:
-    from road_policy_node.evaluate import evaluate, print_result
+    from road.evaluate import evaluate, print_result
 
     result = evaluate(args.policy, args.scenario, args.episodes, seed=args.seed, sims=args.sims,
                       backend=args.backend, core=args.core, progress=not args.json, kg_uri=args.kg_uri)
     print_result(result, args.json)
     if args.output:
-        from road import atomic
+        from road_runtime import atomic
 
         atomic.write_json(Path(args.output), result.as_dict())
     return 0
 
 
 def cmd_experiment(args) -> int:
-    from road_policy_node.experiment import ExperimentConfig, run_experiment
+    from road.experiment import ExperimentConfig, run_experiment
 
     names = {f.name for f in fields(ExperimentConfig)}
     config = ExperimentConfig(**{k: v for k, v in vars(args).items() if k in names})
@@ -96,7 +96,7 @@ def cmd_experiment(args) -> int:
     print(table.read_text())
     print(f"table: {table}  csv: {table.with_suffix('.csv')}  plot: {table.parent / 'convergence.png'}")
     if args.ship:
-        from road_policy_node.experiment import ship
+        from road.experiment import ship
 
         command = "road " + " ".join(shlex.quote(a) for a in sys.argv[1:])
         for path in ship(args.scenario, args.out, args.ship, command):
@@ -147,7 +147,7 @@ def register(subparsers) -> None:
                                                    "evaluates every policy on seeds outside the pool, and writes "
                                                    "OUT/table.md, OUT/table.csv (mean and 95%% interval over seeds, Welch's "
                                                    "p per column) and OUT/convergence.png. Defaults are the paper's Table 3.")
-    from road_policy_node.experiment import ExperimentConfig
+    from road.experiment import ExperimentConfig
 
     paper = ExperimentConfig()
     experiment.add_argument("--scenario", choices=["intersection", "roundabout"], required=True)

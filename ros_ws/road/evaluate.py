@@ -12,7 +12,7 @@ import sys
 from contextlib import ExitStack
 from dataclasses import dataclass, field
 
-from road_policy_node.scripted import DRIVERS, ScriptedDriver
+from road_sim_node.scripted import DRIVERS, ScriptedDriver
 from road_sim_node.session import OUTCOMES
 CLASSES = ("primary", "shared", "secondary")
 

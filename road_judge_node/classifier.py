@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from road_sim_node.frame_style import BEV_STYLE, recorded_style
+from road_sim_node.frame_style import BEV_STYLE, LABEL_PRESERVING_QUARTER_TURNS, recorded_style
 
 CLASSES = ("primary", "shared", "secondary")
 RATIO = {"primary": 1.0, "shared": 0.5, "secondary": 0.0}
@@ -145,8 +145,6 @@ def trained_quarter_turns(metadata: dict) -> tuple:
     was trained with rotation augmentation (``train_config.rotate``), else none."""
     if not metadata.get("train_config", {}).get("rotate"):
         return (0,)
-    from road_sim_node.session import LABEL_PRESERVING_QUARTER_TURNS
-
     return tuple(LABEL_PRESERVING_QUARTER_TURNS[metadata["scenario"]])
 
 

@@ -51,7 +51,7 @@ class TrainConfig:
     """Random translation of up to this many input pixels (the ego is never exactly centred in pixels)."""
     rotate: bool = True
     """Rotate each training frame by a random one of the scenario's label-preserving quarter turns
-    (road_sim_node.session.LABEL_PRESERVING_QUARTER_TURNS): 4x the roundabout data, 2x the intersection's."""
+    (road_sim_node.frame_style.LABEL_PRESERVING_QUARTER_TURNS): 4x the roundabout data, 2x the intersection's."""
     balance: str = "weights"
     """Rare-class remedy: weights (inverse-frequency loss weights) | sampler (class-balanced) | none."""
     label_smoothing: float = 0.05

@@ -21,13 +21,6 @@ CORES = ("stock", "fast")
 OUTCOMES = ("crash", "arrival", "timeout", "off_road", "off_route")
 """How an episode ends (road/observation and road/episode ``outcome``). Leaving the road or the
 planned route ends the episode (the paper's early termination), once, on the step it happens."""
-LABEL_PRESERVING_QUARTER_TURNS = {"intersection": (0, 2), "roundabout": (0, 1, 2, 3)}
-"""Rotations of a north-up BEV frame about its centre (in quarter turns) that map the scenario's map
-onto itself *and* keep every right-of-way relation. Both maps are drawn point-symmetric about the
-junction centre; the roundabout has no favoured arm, so every quarter turn is a valid crash frame
-with the same liability. At the intersection the east-west road has priority and the north-south
-arms give way, so only the half turn keeps the label (a quarter turn would swap the priority road).
-Traffic stays right-hand under any rotation. The judge's training augments with these turns."""
 
 
 @dataclass

@@ -231,7 +231,7 @@ def test_rotation_augmentation_uses_only_the_label_preserving_turns(trained, sce
     config.noise_std, config.shift_px = 0.0, 0
     trainer = Trainer(config, data, root / "unused.pt", root / "unused-run", progress=False)
     trainer.rng = np.random.default_rng(5)
-    from road_sim_node.session import LABEL_PRESERVING_QUARTER_TURNS
+    from road_sim_node.frame_style import LABEL_PRESERVING_QUARTER_TURNS
 
     trainer.quarter_turns = LABEL_PRESERVING_QUARTER_TURNS[scenario]
     frame = torch.arange(3 * 8 * 8, dtype=torch.float32).reshape(3, 8, 8)  # no symmetry of its own

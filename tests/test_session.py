@@ -8,7 +8,8 @@ from msgs_json import codec
 from kg import facts
 from road_sim_node import bev
 from road_sim_node.bev import EGO
-from road_sim_node.session import LABEL_PRESERVING_QUARTER_TURNS, EpisodeOver, SimConfig, SimSession
+from road_sim_node.frame_style import LABEL_PRESERVING_QUARTER_TURNS
+from road_sim_node.session import EpisodeOver, SimConfig, SimSession
 
 
 def drive_until_collision(session, action_name, max_episodes=40):

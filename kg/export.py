@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from road_runtime import atomic
+
 COLOURS = {"Scene": "#4C72B0", "Standard": "#DD8452", "Information": "#55A868", "Article": "#C44E52",
            "Regulation": "#8172B3"}
 LAYER = {"Scene": 0, "Standard": 1, "Information": 2, "Article": 2, "Regulation": 3}
@@ -43,8 +45,6 @@ def export_png(nodes: list[dict], edges: list[dict], path: Path, title: str) -> 
     axes.set_title(title)
     axes.legend(loc="lower left", fontsize=9)
     axes.axis("off")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=110, bbox_inches="tight")
+    path = atomic.write_figure(figure, path, dpi=110, bbox_inches="tight")
     plt.close(figure)
     return path

@@ -19,7 +19,6 @@ authentication (``--kg-uri bolt://... `` with ROAD_KG_USER / ROAD_KG_PASSWORD).
 from __future__ import annotations
 
 import atexit
-import ctypes
 import fcntl
 import os
 import random
@@ -31,6 +30,8 @@ import subprocess
 import tempfile
 import time
 from pathlib import Path
+
+from road_runtime.processes import start_child, stop_children
 
 WORKSPACE = Path(__file__).resolve().parents[1]
 DEFAULT_DATA_DIR = WORKSPACE / ".road" / "falkordb"
@@ -85,17 +86,6 @@ def clear_stale_bolt_accept(host: str, port: int, attempts: int = 4) -> None:
     for _ in range(attempts):
         if bolt_handshake(host, port, timeout_s=0.5):
             return
-
-
-def _parent_death_signal() -> None:
-    # Runs in the child between fork and exec: take the server down if ROAD dies without cleanup,
-    # and let everything it creates (dump, log, socket) be private to this user.
-    os.umask(0o077)
-    try:
-        libc = ctypes.CDLL("libc.so.6", use_errno=True)
-        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except OSError:
-        pass
 
 
 class FalkorDBServer:
@@ -159,8 +149,9 @@ class FalkorDBServer:
         command = [str(redis_server), str(config), "--port", "0", "--unixsocket", str(self.redis_socket),
                    "--unixsocketperm", "700", "--dir", str(self.data_dir), "--dbfilename", "trkg.rdb",
                    "--save", "60 1", "--daemonize", "no", "--loadmodule", str(module), "BOLT_PORT", str(self.bolt_port)]
-        self.process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                        preexec_fn=_parent_death_signal)
+        # Down with ROAD if it dies without cleanup; everything it creates (dump, log, socket) private to this user.
+        self.process = start_child(command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                   umask=0o077)
         log.close()
         atexit.register(self.stop)
         self._wait_ready()
@@ -199,13 +190,8 @@ class FalkorDBServer:
 
     def stop(self) -> None:
         process, self.process = self.process, None
-        if process is not None and process.poll() is None:
-            process.send_signal(signal.SIGTERM)  # redis saves the dump and exits
-            try:
-                process.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait(timeout=5)
+        if process is not None:
+            stop_children([process], grace_s=15)  # on SIGTERM redis saves the dump and exits
         self._release_lock()
         self._remove_private_dir()
         try:

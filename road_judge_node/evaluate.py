@@ -94,10 +94,8 @@ def plot_confusion(confusion: list[list[int]], path: Path, title: str) -> None:
     axis.set_yticks(range(len(CLASSES)), CLASSES)
     axis.set(xlabel="predicted", ylabel="KG rules (truth)", title=title)
     figure.tight_layout()
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    figure.savefig(tmp, dpi=120)
+    atomic.write_figure(figure, path, dpi=120)
     plt.close(figure)
-    tmp.replace(path)
 
 
 def goal_check(metrics: dict, held_out: bool) -> dict:

@@ -185,10 +185,8 @@ def plot_curves(history: list[dict], path: Path, title: str) -> None:
         axis.legend()
     figure.suptitle(title)
     figure.tight_layout()
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    figure.savefig(tmp, dpi=110)
+    atomic.write_figure(figure, path, dpi=110)
     plt.close(figure)
-    tmp.replace(path)
 
 
 def git_commit() -> str | None:

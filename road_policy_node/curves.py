@@ -8,7 +8,6 @@ against attention at one budget).
 from __future__ import annotations
 
 import csv
-import io
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -55,14 +54,6 @@ def read_curve(log: Path, window: int = 100) -> Curve | None:
     return Curve(steps, rolling((outcomes == "arrival").astype(float)), rolling((outcomes == "crash").astype(float)), len(rows))
 
 
-def save_figure(figure, path: Path) -> Path:
-    """PNG written atomically (a plot read while it is rewritten is never half a file)."""
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=110)
-    atomic.write_bytes(path, buffer.getvalue())
-    return path
-
-
 def plot_learning_curves(runs: dict[str, Path], out: Path, title: str, window: int = 100) -> Path:
     """Success and crash rate along training for each labelled run directory, on one figure."""
     import matplotlib
@@ -85,7 +76,7 @@ def plot_learning_curves(runs: dict[str, Path], out: Path, title: str, window: i
     success_axis.legend(fontsize=8)
     figure.suptitle(title)
     figure.tight_layout()
-    save_figure(figure, out)
+    atomic.write_figure(figure, out, dpi=110)
     plt.close(figure)
     return out
 

@@ -42,11 +42,11 @@ def measure_graph(config: SimConfig, steps: int, timeout_s: float = 600) -> floa
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
-    from road_runtime.executor import make_executor
+    from road.bench_driver import BenchDriver
     from road.graph import NodeSpec
     from road.launch import start_node_process
-
-    from road.bench_driver import BenchDriver
+    from road_runtime.executor import make_executor
+    from road_runtime.processes import stop_children
 
     params = {"scenario": config.scenario, "seed": config.seed, "core": config.core, "run_id": "bench"}
     sim = start_node_process(NodeSpec("sim", "road_bench_sim", "", params), stdout=subprocess.DEVNULL,
@@ -69,11 +69,7 @@ def measure_graph(config: SimConfig, steps: int, timeout_s: float = 600) -> floa
         executor.shutdown()
         driver.destroy_node()
         rclpy.try_shutdown(context=context)
-        sim.terminate()
-        try:
-            sim.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            sim.kill()
+        stop_children([sim], grace_s=10)
 
 
 def bench_sim(args) -> int:

@@ -97,6 +97,7 @@ class VerdictTimer(Node):
 def bench_end_to_end(scenario: str, count: int, seed: int, backend: str) -> VerdictTimer:
     from road.graph import NodeSpec, parse_graph
     from road.launch import GraphRunner, freeze_startup_heap, start_node_process
+    from road_runtime.processes import stop_children
 
     children = [
         start_node_process(NodeSpec("sim", "road_sim", "", {"scenario": scenario, "seed": seed, "density": 1.5}),
@@ -117,13 +118,7 @@ def bench_end_to_end(scenario: str, count: int, seed: int, backend: str) -> Verd
             raise RuntimeError(f"end-to-end bench stopped early ({reason}); {len(timer.latencies_ms)} verdicts. {judge_err}")
         return timer
     finally:
-        for child in children:
-            child.terminate()
-        for child in children:
-            try:
-                child.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                child.kill()
+        stop_children(children, grace_s=10)
 
 
 def bench_judge(args) -> int:

@@ -22,6 +22,7 @@ from sensor_msgs.msg import Image
 from msgs_json import topics
 from road.graph import load_graph, parse_graph
 from road.launch import GraphRunner
+from road_runtime import atomic
 from road_runtime.ros_support import MessageGate, image_array, qos, stamp_key
 
 REPO = Path(__file__).resolve().parents[2]
@@ -137,9 +138,7 @@ def draw_strip(frames: list[np.ndarray], collision: dict, verdict: dict | None, 
     for row, text in enumerate(wrapped):
         cv2.putText(panel, text, (8, 20 + 18 * row), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (235, 235, 235), 1, cv2.LINE_AA)
     image = np.vstack([strip, panel])
-    path.parent.mkdir(parents=True, exist_ok=True)
-    cv2.imwrite(str(path), image)
-    return path
+    return atomic.write_image(path, image)
 
 
 def demo_specs(scenario: str, args) -> tuple[list, str]:

@@ -38,33 +38,35 @@ def mean_interval(values: list[float]) -> tuple[float, float]:
 
 def _run_parallel(commands: list[tuple[str, list[str], Path]], parallel: int) -> None:
     """Run (label, argv, log) commands, ``parallel`` at a time, each in its own ROS domain."""
+    from road_runtime.processes import start_child, stop_children
+
     pending = list(commands)
     running: list[tuple[str, subprocess.Popen, Path]] = []
     failures = []
     domain = 150 + os.getpid() % 50
-    while pending or running:
-        while pending and len(running) < parallel:
-            label, argv, log = pending.pop(0)
-            domain += 1
-            env = {**os.environ, "ROS_DOMAIN_ID": str(domain % 230), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-            log.parent.mkdir(parents=True, exist_ok=True)
-            handle = log.open("a")
-            print(f"[experiment] start {label} (log {log})", file=sys.stderr, flush=True)
-            from road.launch import die_with_parent
-
-            # Tied to the experiment: a killed experiment takes its trainers along (each trainer
-            # takes its simulators), so a rerun never finds a second trainer on a run directory.
-            running.append((label, subprocess.Popen(argv, env=env, stdout=handle, stderr=subprocess.STDOUT,
-                                                    preexec_fn=die_with_parent), log))
-        time.sleep(1.0)
-        for item in list(running):
-            label, proc, log = item
-            if proc.poll() is not None:
-                running.remove(item)
-                status = "done" if proc.returncode == 0 else f"FAILED ({proc.returncode})"
-                print(f"[experiment] {status} {label}", file=sys.stderr, flush=True)
-                if proc.returncode:
-                    failures.append(f"{label}: see {log}")
+    try:
+        while pending or running:
+            while pending and len(running) < parallel:
+                label, argv, log = pending.pop(0)
+                domain += 1
+                env = {**os.environ, "ROS_DOMAIN_ID": str(domain % 230), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+                log.parent.mkdir(parents=True, exist_ok=True)
+                print(f"[experiment] start {label} (log {log})", file=sys.stderr, flush=True)
+                # Tied to the experiment: a killed experiment takes its trainers along (each trainer
+                # takes its simulators), so a rerun never finds a second trainer on a run directory.
+                with log.open("a") as handle:
+                    running.append((label, start_child(argv, env=env, stdout=handle, stderr=subprocess.STDOUT), log))
+            time.sleep(1.0)
+            for item in list(running):
+                label, proc, log = item
+                if proc.poll() is not None:
+                    running.remove(item)
+                    status = "done" if proc.returncode == 0 else f"FAILED ({proc.returncode})"
+                    print(f"[experiment] {status} {label}", file=sys.stderr, flush=True)
+                    if proc.returncode:
+                        failures.append(f"{label}: see {log}")
+    finally:  # interrupted (Ctrl-C, an error here): the trainers stop with the experiment
+        stop_children((proc for _, proc, _ in running), grace_s=10)
     if failures:
         raise RuntimeError("some runs failed:\n  " + "\n  ".join(failures))
 
@@ -224,7 +226,7 @@ def ship(scenario: str, out: Path, models: Path, command: str) -> list[Path]:
         seed = best_seed(out, reward)
         run = out / "runs" / f"{reward}_s{seed}"
         target = models / f"policy_{scenario}_{reward}.pt"
-        atomic.write_bytes(target, (run / "policy.pt").read_bytes())
+        atomic.copy_file(run / "policy.pt", target)
         manifest = json.loads((run / "manifest.json").read_text())
         atomic.write_json(target.with_suffix(".json"), {
             "file": target.name, "sha256": atomic.sha256(target), "size_bytes": target.stat().st_size,
@@ -237,7 +239,7 @@ def ship(scenario: str, out: Path, models: Path, command: str) -> list[Path]:
     results = models / f"experiment_{scenario}"
     results.mkdir(parents=True, exist_ok=True)
     for name in ("table.md", "table.csv", "convergence.png"):
-        atomic.write_bytes(results / name, (out / name).read_bytes())
+        atomic.copy_file(out / name, results / name)
         written.append(results / name)
     atomic.write_bytes(results / "COMMAND", (command + "\n").encode())
     written.append(results / "COMMAND")
@@ -342,7 +344,8 @@ def plot_convergence(scenario: str, out: Path, seeds: int, window: int = 50) -> 
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from road_policy_node.curves import read_curve, save_figure
+    from road_policy_node.curves import read_curve
+    from road_runtime import atomic
 
     figure, axis = plt.subplots(figsize=(7, 4))
     for reward, colour in (("road", "tab:green"), ("baseline", "tab:grey")):
@@ -363,6 +366,6 @@ def plot_convergence(scenario: str, out: Path, seeds: int, window: int = 50) -> 
     axis.grid(alpha=0.3)
     axis.legend()
     figure.tight_layout()
-    path = save_figure(figure, out / "convergence.png")
+    path = atomic.write_figure(figure, out / "convergence.png", dpi=110)
     plt.close(figure)
     return path

@@ -12,6 +12,7 @@ import time
 from contextlib import contextmanager
 
 from road.graph import GraphError, NodeSpec, create_node
+from road_runtime.processes import start_child, stop_children
 
 
 @contextmanager
@@ -133,18 +134,10 @@ def run_single_process(specs: list[NodeSpec], timeout_s: float | None = None) ->
     return 0 if reason in ("finished", "SIGINT", "SIGTERM", "timeout", "shutdown") else 1
 
 
-def die_with_parent() -> None:
-    """preexec_fn for node processes: Linux sends them SIGTERM if their parent dies, so a killed
-    launcher or trainer never leaves simulators running (SIGTERM stops a node cleanly)."""
-    import ctypes
-
-    PR_SET_PDEATHSIG = 1
-    ctypes.CDLL("libc.so.6", use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
-
-
 def start_node_process(spec: NodeSpec, **popen_kwargs) -> subprocess.Popen:
-    return subprocess.Popen(node_command(spec), env=popen_kwargs.pop("env", os.environ.copy()),
-                            preexec_fn=die_with_parent, **popen_kwargs)
+    """``road run`` of ``spec`` as a child process that dies with this one (a killed launcher or
+    trainer never leaves simulators running)."""
+    return start_child(node_command(spec), env=popen_kwargs.pop("env", os.environ.copy()), **popen_kwargs)
 
 
 def node_command(spec: NodeSpec) -> list[str]:
@@ -177,17 +170,9 @@ def run_multi_process(specs: list[NodeSpec], timeout_s: float | None = None, sto
                 if deadline is not None and time.monotonic() > deadline:
                     break
         finally:
-            for _, proc in children:
-                if proc.poll() is None:
-                    proc.send_signal(signal.SIGTERM)
-            end = time.monotonic() + stop_grace_s
-            for spec, proc in children:
-                try:
-                    proc.wait(timeout=max(0.1, end - time.monotonic()))
-                except subprocess.TimeoutExpired:
-                    print(f"[road launch] {spec.label} did not stop in {stop_grace_s}s; killing it", file=sys.stderr)
-                    proc.kill()
-                    proc.wait()
+            labels = {proc.pid: spec.label for spec, proc in children}
+            stop_children((proc for _, proc in children), stop_grace_s, on_kill=lambda proc: print(
+                f"[road launch] {labels[proc.pid]} did not stop in {stop_grace_s}s; killing it", file=sys.stderr))
     print(f"[road launch] graph stopped ({state['signal'] or 'node exit'})", file=sys.stderr)
     return status
 

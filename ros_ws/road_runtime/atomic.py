@@ -31,6 +31,34 @@ def write_json(path: str | Path, document) -> None:
     write_bytes(path, (json.dumps(document, indent=2, sort_keys=True) + "\n").encode())
 
 
+def write_figure(figure, path: str | Path, **savefig_kwargs) -> Path:
+    """A matplotlib figure in the format of ``path``'s suffix (a plot read while it is rewritten is
+    never half a file); ``savefig_kwargs`` as matplotlib takes them (dpi, bbox_inches)."""
+    path = Path(path)
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format=path.suffix.lstrip(".") or "png", **savefig_kwargs)
+    write_bytes(path, buffer.getvalue())
+    return path
+
+
+def write_image(path: str | Path, image_bgr) -> Path:
+    """An H x W x 3 BGR uint8 array as an image file in the format of ``path``'s suffix (OpenCV)."""
+    import cv2
+
+    path = Path(path)
+    ok, encoded = cv2.imencode(path.suffix or ".png", image_bgr)
+    if not ok:
+        raise ValueError(f"OpenCV cannot encode a {image_bgr.dtype} {image_bgr.shape} image as {path.suffix or '.png'} ({path})")
+    write_bytes(path, encoded.tobytes())
+    return path
+
+
+def copy_file(source: str | Path, target: str | Path) -> Path:
+    """``source``'s bytes into ``target`` (a copy read while it is made is never half a file)."""
+    write_bytes(target, Path(source).read_bytes())
+    return Path(target)
+
+
 def torch_save(document, path: str | Path) -> None:
     import torch
 

@@ -55,6 +55,10 @@ class StepTimeout(TimeoutError):
     pass
 
 
+class SimulatorDied(RuntimeError):
+    """A simulator process behind the env exited (killed, or crashed): what a ``health_check`` raises."""
+
+
 class SimLink:
     """Lock-step conversation with one simulator namespace, plus the judge's verdicts there."""
 

@@ -1,11 +1,10 @@
-"""``road policy train``: PPO through the node graph, resumable.
+"""``road policy train``'s learner: PPO on the vector env it is handed, resumable.
 
-The learner runs in this process with one judge node per simulator namespace (ViT by default, or
-the rule backend); each simulator runs in its own process, so several of them step side by side
-while the learner waits. Every ``checkpoint_every`` steps, and at the end, the model, its optimizer
-and the step count are written atomically as one file; a killed run restarted with the same ``--out`` resumes from the last
-checkpoint (at most one interval lost) and the episode log is cut back to that point, so no episode
-is counted twice.
+The env comes from the caller (``road.training_graph``: simulator processes and one judge node per
+simulator namespace, in this process). Every ``checkpoint_every`` steps, and at the end, the
+model, its optimizer and the step count are written atomically as one file; a killed run restarted
+with the same ``--out`` resumes from the last checkpoint (at most one interval lost) and the
+episode log is cut back to that point, so no episode is counted twice.
 """
 
 from __future__ import annotations
@@ -13,18 +12,13 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
-import signal
-import subprocess
 import sys
-import tempfile
 import time
 from contextlib import ExitStack
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 from road_runtime import atomic
-from road_policy_node.reward import RewardConfig
 
 EPISODE_FIELDS = ["timesteps", "env", "episode", "steps", "outcome", "return", "liability_class", "verdict_source"]
 
@@ -111,100 +105,6 @@ class TrainConfig:
 
 FIELDS_BEFORE_THEY_EXISTED = {"policy_net": "mlp", "share_extractor": True}
 """How runs written before a TrainConfig field existed behaved, where that differs from its default."""
-
-
-def _domain_env() -> dict:
-    env = os.environ.copy()
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    return env
-
-
-class SimulatorDied(RuntimeError):
-    """A simulator process of the run exited (killed, or crashed)."""
-
-
-class SimulatorProcesses:
-    """``count`` sim nodes, each in its own process and namespace; stopped on exit."""
-
-    def __init__(self, config: TrainConfig, run_name: str, count: int, extra_params: dict | None = None):
-        from road.graph import NodeSpec
-        from road.launch import start_node_process
-
-        self.namespaces = [f"/{run_name}/sim{i}" for i in range(count)]
-        self.processes = []
-        # stderr into files, not pipes: a pipe nobody reads fills after 64 KB of log lines and then
-        # blocks the simulator mid-step, which a run of hundreds of thousands of steps would reach.
-        self.logs = [tempfile.TemporaryFile(mode="w+", prefix="road-sim-") for _ in range(count)]
-        for index, namespace in enumerate(self.namespaces):
-            params = {"scenario": config.scenario, "seed": config.seed * 100 + index, "core": config.core,
-                      "density": config.density, "seed_pool": config.seed_pool, "seed_pool_start": config.seed_pool_start, "run_id": f"{run_name}.sim{index}", **(extra_params or {})}
-            spec = NodeSpec("sim", "road_sim", namespace, params)
-            self.processes.append(start_node_process(spec, env=_domain_env(), stdout=subprocess.DEVNULL,
-                                                     stderr=self.logs[index], text=True))
-
-    def check(self) -> None:
-        for namespace, proc, log in zip(self.namespaces, self.processes, self.logs):
-            if proc.poll() is not None:
-                how = (f"was killed by {signal.Signals(-proc.returncode).name}" if proc.returncode < 0
-                       else f"exited with code {proc.returncode}")
-                log.seek(0)
-                lines = [line for line in log.read()[-20_000:].splitlines() if line.strip()]
-                last = f" (its last words: {lines[-1][-300:]})" if lines else ""
-                raise SimulatorDied(f"simulator {namespace} (pid {proc.pid}) {how}{last}")
-
-    def close(self) -> None:
-        for proc in self.processes:
-            if proc.poll() is None:
-                proc.terminate()
-        for proc in self.processes:
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-        for log in self.logs:
-            log.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-
-def resolve_backend(backend: str, scenario: str) -> str:
-    from road_judge_node.backends import default_model_path
-
-    if backend == "auto":
-        return "vit" if Path(default_model_path(scenario)).is_file() else "rules"
-    return backend
-
-
-def build_graph_env(config: TrainConfig, namespaces: list[str], stack: ExitStack, reward_mode: str,
-                    first_episodes: list[int] | None = None, health_check=None):
-    """The vector env over ``namespaces`` with in-process judge nodes (one per namespace)."""
-    import rclpy
-    from rclpy.parameter import Parameter
-    from rclpy.signals import SignalHandlerOptions
-
-    from road_judge_node.node import JudgeNode
-    from road_policy_node.graph_env import GraphVecEnv
-
-    context = rclpy.Context()
-    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
-    stack.callback(rclpy.try_shutdown, context=context)
-    backend = resolve_backend(config.backend, config.scenario)
-    judges = []
-    for namespace in namespaces:
-        judge = JudgeNode("road_judge", namespace=namespace, context=context, parameter_overrides=[
-            Parameter("backend", value=backend), Parameter("scenarios", value=[config.scenario]),
-            Parameter("kg_uri", value=config.kg_uri)])
-        stack.callback(judge.destroy_node)
-        judges.append(judge)
-    env = GraphVecEnv(config.scenario, namespaces, RewardConfig(mode=reward_mode),
-                      verdict_timeout_s=config.verdict_timeout_s, context=context, extra_nodes=judges,
-                      first_episodes=first_episodes, health_check=health_check)
-    stack.callback(env.close)
-    return env, backend
 
 
 def _truncate_episode_log(path: Path, timesteps: int, envs: int) -> list[int]:
@@ -319,13 +219,19 @@ def make_callbacks(out: Path, config: TrainConfig, start_timesteps: int):
     return TrainingProgress()
 
 
-def train(config: TrainConfig, out: Path, command: str = "") -> Path:
-    """Train (or resume) into ``out``; returns the path of the final policy file."""
+def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
+    """Train (or resume) into ``out``; returns the path of the final policy file.
+
+    ``open_env(config, stack, first_episodes)`` gives the vector env to learn on and the judge
+    backend behind it, closing what it started on ``stack``; ``first_episodes`` are the episode
+    numbers each simulator continues with (None: from 0). The graph behind it (simulator processes,
+    judges) is the caller's: ``road.training_graph.open_graph_env`` for ``road policy train``.
+    """
     import torch
     from stable_baselines3 import PPO
 
     from road_policy_node.attention import policy_kwargs
-    from road_policy_node.graph_env import observation_layout
+    from road_policy_node.graph_env import SimulatorDied, observation_layout
     from road_policy_node.policy_io import save_policy
 
     config.validate()
@@ -342,7 +248,6 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
             raise ValueError(f"{out} holds a run with a different configuration {changed}; use another --out")
     atomic.write_json(config_path, asdict(config))
     torch.set_num_threads(1)  # the simulators need the other core
-    run_name = f"train_{config.scenario}_{config.reward}_s{config.seed}_{os.getpid()}"
     start, first_episodes = 0, None
     resuming = checkpoint_path.exists()
     if resuming:
@@ -350,8 +255,7 @@ def train(config: TrainConfig, out: Path, command: str = "") -> Path:
         first_episodes = _truncate_episode_log(out / "episodes.csv", start, config.sims)
         print(f"[road policy train] resuming {out} from step {start}", file=sys.stderr)
     with ExitStack() as stack:
-        sims = stack.enter_context(SimulatorProcesses(config, run_name, config.sims))
-        env, backend = build_graph_env(config, sims.namespaces, stack, config.reward, first_episodes, sims.check)
+        env, backend = open_env(config, stack, first_episodes)
         vehicles, features = observation_layout(config.scenario)
         model = PPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
                     batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, seed=config.seed,

@@ -6,9 +6,10 @@ import json
 import pytest
 from stable_baselines3 import PPO
 
+from road.evaluate import evaluate
 from road.graph import parse_graph
 from road.launch import GraphRunner
-from road.evaluate import evaluate
+from road.training_graph import open_graph_env
 from road_policy_node.graph_env import scenario_spaces
 from road_policy_node.policy_io import save_policy
 from road_policy_node.train import TrainConfig, checkpoint_timesteps, train
@@ -66,10 +67,10 @@ def test_training_resumes_from_its_checkpoint_without_duplicating_episodes(tmp_p
     config = TrainConfig(scenario="roundabout", total_steps=128, n_steps=64, batch_size=32, n_epochs=1, sims=1,
                          checkpoint_every=64, net_arch=[16], backend="rules", kg_uri="memory", core="fast")
     out = tmp_path / "run"
-    train(config, out)
+    train(config, out, open_graph_env)
     assert checkpoint_timesteps(out / "checkpoint.zip") == 128
     config.total_steps = 256
-    train(config, out)
+    train(config, out, open_graph_env)
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["timesteps"] == 256 and manifest["sha256"]
     with (out / "episodes.csv").open() as handle:
@@ -78,7 +79,7 @@ def test_training_resumes_from_its_checkpoint_without_duplicating_episodes(tmp_p
     assert len(keys) == len(set(keys)), "an episode was logged twice across the resume"
     assert all(r["outcome"] in OUTCOMES for r in rows)
     with pytest.raises(ValueError, match="different configuration"):
-        train(TrainConfig(**{**config.__dict__, "reward": "baseline"}), out)
+        train(TrainConfig(**{**config.__dict__, "reward": "baseline"}), out, open_graph_env)
 
 
 def test_welch_test_matches_the_t_distribution():
@@ -273,7 +274,7 @@ def test_a_run_directory_takes_one_trainer(tmp_path):
     held = _lock_run_directory(tmp_path)
     try:
         with pytest.raises(ValueError, match="another trainer is using"):
-            train(TrainConfig(scenario="roundabout", total_steps=64, n_steps=64, sims=1, kg_uri="memory"), tmp_path)
+            train(TrainConfig(scenario="roundabout", total_steps=64, n_steps=64, sims=1, kg_uri="memory"), tmp_path, open_graph_env)
     finally:
         held.close()
     _lock_run_directory(tmp_path).close()  # free again once the holder is gone

@@ -98,7 +98,8 @@ def evaluate(policy: str, scenario: str, episodes: int, seed: int = 1000, sims: 
     """Run ``episodes`` episodes (split over ``sims`` simulators) and count outcomes and verdicts."""
     from tqdm import tqdm
 
-    from road_policy_node.train import SimulatorProcesses, TrainConfig, build_graph_env
+    from road.training_graph import SimulatorProcesses, build_graph_env
+    from road_policy_node.train import TrainConfig
 
     if episodes < 1 or sims < 1:
         raise ValueError(f"episodes={episodes} and sims={sims} are invalid: expected both >= 1")

@@ -41,12 +41,13 @@ def _train_args(parser) -> None:
 
 
 def cmd_train(args) -> int:
+    from road.training_graph import open_graph_env
     from road_policy_node.train import TrainConfig, train
 
     names = {f.name for f in fields(TrainConfig)}
     config = TrainConfig(**{k: v for k, v in vars(args).items() if k in names})
     command = "road " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    path = train(config, args.out, command=command)
+    path = train(config, args.out, open_graph_env, command=command)
     print(f"policy written to {path}")
     return 0
 

@@ -18,8 +18,8 @@ from typing import Any, Callable
 
 from kg.conditions import FactRef
 from msgs_json.codec import validate as validate_message
+from msgs_json.vocabulary import INTERSECTION_ARMS
 
-ARMS = ("south", "west", "north", "east")  # highway-env arm order 0..3 (counter-clockwise)
 # The road on a driver's right, for a driver coming from each arm (right-hand traffic).
 ROAD_ON_RIGHT = {"south": "east", "east": "north", "north": "west", "west": "south"}
 # intersection-v0 signage: the horizontal (east-west) road has the right of way; its lanes carry
@@ -158,7 +158,7 @@ def _approach_relation(payload: dict):
     a, b = payload["ego"]["origin"], payload["other"]["origin"]
     if a is None or b is None:
         return None
-    offset = (ARMS.index(a) - ARMS.index(b)) % 4
+    offset = (INTERSECTION_ARMS.index(a) - INTERSECTION_ARMS.index(b)) % 4
     return {0: "same", 2: "opposite"}.get(offset, "perpendicular")
 
 

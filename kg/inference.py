@@ -20,11 +20,11 @@ from kg import conditions
 from kg.facts import Facts
 from kg.model import Scene, Standard
 from kg.store import Retrieval
+from msgs_json.vocabulary import LIABILITY_RATIO
 
 ROLES = ("ego", "other")
 CLASS_BY_GRADE = {"full": "primary", "primary": "primary", "equal": "shared", "secondary": "secondary",
                   "none": "secondary"}
-RATIO_BY_CLASS = {"primary": 1.0, "shared": 0.5, "secondary": 0.0}
 
 
 class InferenceError(RuntimeError):
@@ -129,7 +129,7 @@ def decide(source: TrkgSource, facts: Facts, scenario: str) -> Decision:
     liability_class = CLASS_BY_GRADE.get(grade)
     decision = Decision(scene, matches, retrieval, results, counts, chosen, grading_articles.get(chosen.id, []),
                         grade, chosen.assigns_score, liability_class,
-                        RATIO_BY_CLASS[liability_class] if liability_class else None)
+                        LIABILITY_RATIO[liability_class] if liability_class else None)
     deciding = [r for r in results if any(v is True for v in r.breached.values())]
     decision.deciding = [r.standard.id for r in deciding] + [chosen.id]
     articles: list[str] = []

@@ -14,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from road_judge_node.classifier import RATIO
+from msgs_json.vocabulary import LIABILITY_RATIO
+
 DEFAULT_MODEL_DIR = Path(__file__).resolve().parents[1] / "ros_ws" / "models"
 
 
@@ -41,7 +42,7 @@ class VitBackend:
         if classifier is None:
             raise ValueError(f"no ViT model loaded for scenario {collision['scenario']!r}")
         liability_class, probabilities = classifier.predict(frame)
-        return {"liability_class": liability_class, "liability_ratio": RATIO[liability_class],
+        return {"liability_class": liability_class, "liability_ratio": LIABILITY_RATIO[liability_class],
                 "probabilities": {k: float(v) for k, v in probabilities.items()}}
 
 

@@ -26,12 +26,9 @@ from pathlib import Path
 
 import numpy as np
 
+from msgs_json.vocabulary import LIABILITY_CLASSES
 from road_sim_node.frame_style import BEV_STYLE, LABEL_PRESERVING_QUARTER_TURNS, recorded_style
 
-CLASSES = ("primary", "shared", "secondary")
-RATIO = {"primary": 1.0, "shared": 0.5, "secondary": 0.0}
-"""The paper's liability ratio per class (the KG's own mapping, kg.inference.RATIO_BY_CLASS, is
-checked equal by a test)."""
 CHECKPOINT_FORMAT = "road-judge-vit/1"
 TIMM_NAME = "vit_tiny_patch16_224"
 
@@ -77,7 +74,7 @@ def default_model_spec(input_px: int = 64) -> dict:
     the fact heads at training time.
     """
     return {"img_size": input_px, "patch_size": 1, "conv_stem": [16, 32, 64], "embed_dim": 96, "depth": 4,
-            "num_heads": 3, "class_token": False, "global_pool": "avg", "num_classes": len(CLASSES)}
+            "num_heads": 3, "class_token": False, "global_pool": "avg", "num_classes": len(LIABILITY_CLASSES)}
 
 
 def fact_value(facts: dict, path: str):
@@ -150,13 +147,13 @@ def trained_quarter_turns(metadata: dict) -> tuple:
 
 def output_widths(metadata: dict) -> list[int]:
     """Logits per output group: the liability classes, then each fact head's values."""
-    return [len(CLASSES)] + [len(head["values"]) for head in metadata.get("fact_heads", [])]
+    return [len(LIABILITY_CLASSES)] + [len(head["values"]) for head in metadata.get("fact_heads", [])]
 
 
 def split_outputs(outputs, metadata: dict, fact_heads: bool = True) -> list:
     """The network's N x outputs as its groups [liability N x 3, fact head 1, ...] (the liability
     group alone with ``fact_heads=False``); works on torch tensors and numpy arrays."""
-    widths = output_widths(metadata) if fact_heads else [len(CLASSES)]
+    widths = output_widths(metadata) if fact_heads else [len(LIABILITY_CLASSES)]
     groups, begin = [], 0
     for width in widths:
         groups.append(outputs[:, begin:begin + width])
@@ -193,8 +190,8 @@ def read_checkpoint(path, device: str = "cpu") -> dict:
     for key in ("classes", "input", "model"):
         if key not in document["metadata"]:
             raise ModelFileError(f"model file {path}: metadata field {key!r} is missing")
-    if tuple(document["metadata"]["classes"]) != CLASSES:
-        raise ModelFileError(f"model file {path}: classes {document['metadata']['classes']!r}, expected {CLASSES}")
+    if tuple(document["metadata"]["classes"]) != LIABILITY_CLASSES:
+        raise ModelFileError(f"model file {path}: classes {document['metadata']['classes']!r}, expected {LIABILITY_CLASSES}")
     trained_style = recorded_style(document["metadata"]["input"])
     if trained_style != BEV_STYLE:
         raise ModelFileError(f"model file {path}: trained on BEV frames of style {trained_style}, but this simulator "
@@ -319,4 +316,4 @@ class LiabilityClassifier:
         check_frame_shape(frame, self.input_spec)
         probabilities = self.probabilities(frame[None])[0]
         best = int(np.argmax(probabilities))
-        return CLASSES[best], {name: float(p) for name, p in zip(CLASSES, probabilities)}
+        return LIABILITY_CLASSES[best], {name: float(p) for name, p in zip(LIABILITY_CLASSES, probabilities)}

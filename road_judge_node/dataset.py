@@ -36,10 +36,10 @@ from pathlib import Path
 
 import numpy as np
 
+from msgs_json.vocabulary import CORES, INTERSECTION_ARMS, LIABILITY_CLASSES, ROUNDABOUT_EXITS, ROUTE_TURNS, SCENARIOS
 from road_runtime import atomic
 from road_sim_node.frame_style import BEV_STYLE, recorded_style
 
-CLASSES = ("primary", "shared", "secondary")
 SPLITS = ("train", "val", "test")
 SPLIT_FRACTIONS = {"train": 0.8, "val": 0.1, "test": 0.1}
 BEHAVIOUR_WEIGHTS = {"aggressive": 0.4, "random": 0.25, "cautious": 0.2, "idle": 0.15}
@@ -47,9 +47,6 @@ BEHAVIOUR_WEIGHTS = {"aggressive": 0.4, "random": 0.25, "cautious": 0.2, "idle":
 cautious and idle ones mostly suffer them (random ones often time out, so they get less weight)."""
 DENSITIES = (0.6, 1.0, 1.5, 2.0)
 """Traffic densities drawn per episode (relative to highway-env's defaults)."""
-INTERSECTION_ARMS = ("south", "west", "north", "east")
-INTERSECTION_TURNS = ("left", "straight", "right")
-ROUNDABOUT_EXITS = ("east", "north", "west")
 INTERSECTION_LEAD_FRACTION = 0.3
 """Default share of intersection episodes drawn with a leader (SimConfig.ego_lead: a crawling
 right-turner from the ego's arm inside the junction ahead of it; egos turning right get none): the
@@ -107,13 +104,13 @@ class DatasetConfig:
     generate`` uses INTERSECTION_LEAD_FRACTION); datasets made before leaders have none."""
 
     def validate(self) -> None:
-        from road_sim_node.session import SCENARIOS, check_fields
+        from road_sim_node.session import check_fields
 
         checks = [
             (self.scenario in SCENARIOS, "scenario", f"one of {SCENARIOS}"),
             (self.seed >= 0, "seed", ">= 0"),
             (self.collisions >= 1, "collisions", ">= 1"),
-            (self.core in ("stock", "fast", "auto"), "core", "stock, fast or auto"),
+            (self.core in (*CORES, "auto"), "core", f"one of {(*CORES, 'auto')}"),
             (self.labeller == "kg", "labeller", "kg"),
             (self.bev_style == BEV_STYLE, "bev_style", f"{BEV_STYLE}, the style this simulator draws"),
             (0.0 <= self.lead_fraction <= 1.0, "lead_fraction", "in [0, 1]"),
@@ -171,7 +168,7 @@ def plan_episode(config: DatasetConfig, episode: int) -> EpisodePlan:
     density = float(rng.choice(DENSITIES))
     extra = {}
     if config.scenario == "intersection":
-        extra = {"ego_origin": str(rng.choice(INTERSECTION_ARMS)), "ego_turn": str(rng.choice(INTERSECTION_TURNS))}
+        extra = {"ego_origin": str(rng.choice(INTERSECTION_ARMS)), "ego_turn": str(rng.choice(ROUTE_TURNS))}
         if config.lead_fraction > 0:  # drawn last: a dataset without leaders keeps its earlier plans
             extra["ego_lead"] = bool(rng.uniform() < config.lead_fraction)
     else:
@@ -231,9 +228,9 @@ def label_collision(labeller, collision: dict) -> dict:
     except Exception as exc:  # recorded on the sample and counted in the manifest, never silently dropped
         return {"liability_class": None, "error": f"{type(exc).__name__}: {exc}"}
     liability_class = verdict.get("liability_class")
-    if liability_class not in (*CLASSES, None):
+    if liability_class not in (*LIABILITY_CLASSES, None):
         raise DatasetError(f"labeller {labeller.name} returned liability_class={liability_class!r}; "
-                           f"expected one of {CLASSES} or None")
+                           f"expected one of {LIABILITY_CLASSES} or None")
     record = {k: verdict[k] for k in VERDICT_FIELDS if k in verdict}
     if liability_class is None:
         record["error"] = "undetermined: the rules assign no class (facts insufficient)"
@@ -386,7 +383,7 @@ def load_samples(directory: Path, split: str | None = None, unlabelled: bool = F
 
 
 def class_counts(samples: list[dict]) -> dict:
-    counts = {split: {c: 0 for c in CLASSES} for split in (*SPLITS, "total")}
+    counts = {split: {c: 0 for c in LIABILITY_CLASSES} for split in (*SPLITS, "total")}
     for sample in samples:
         counts[sample["split"]][sample["label"]] += 1
         counts["total"][sample["label"]] += 1
@@ -397,7 +394,7 @@ def format_counts_table(scenario: str, counts: dict) -> str:
     """Markdown like the paper's Table 4: samples per class and split."""
     columns = (*SPLITS, "total")
     rows = [f"| {scenario} | " + " | ".join(columns) + " |", "|---|" + "---:|" * len(columns)]
-    for liability_class in CLASSES:
+    for liability_class in LIABILITY_CLASSES:
         rows.append(f"| {liability_class} | " + " | ".join(str(counts[c][liability_class]) for c in columns) + " |")
     rows.append("| all | " + " | ".join(str(sum(counts[c].values())) for c in columns) + " |")
     return "\n".join(rows) + "\n"
@@ -672,8 +669,6 @@ def cmd_stats(args) -> int:
 
 def register(subparsers) -> None:
     """Adds the ``dataset`` command group to the ``road`` CLI."""
-    from road_sim_node.session import SCENARIOS
-
     dataset = subparsers.add_parser("dataset", help="collision datasets for the ViT judge: generate, relabel, stats")
     verbs = dataset.add_subparsers(dest="verb", required=True, metavar="VERB")
     gen = verbs.add_parser(
@@ -689,7 +684,7 @@ def register(subparsers) -> None:
     gen.add_argument("--image-size", type=int, default=256, help="BEV frame side [px] (default 256)")
     gen.add_argument("--view-m", type=float, default=64.0, help="BEV frame side [m] (default 64)")
     gen.add_argument("--frame-history", type=int, default=3, help="policy steps of motion trails (default 3)")
-    gen.add_argument("--core", choices=["auto", "stock", "fast"], default="auto", help="simulation core (default auto)")
+    gen.add_argument("--core", choices=["auto", *CORES], default="auto", help="simulation core (default auto)")
     gen.add_argument("--labeller", choices=["kg"], default="kg", help="kg: the KG rules (the default and only one)")
     gen.add_argument("--lead-fraction", type=float, default=None,
                      help=f"intersection: share of episodes drawn with a leader, a crawling right-turner from the "

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from road_runtime import atomic
-from road_judge_node.classifier import CLASSES, LiabilityClassifier, ModelFileError, fact_value, frame_mismatch
+from road_judge_node.classifier import LiabilityClassifier, ModelFileError, fact_value, frame_mismatch
 from road_judge_node.dataset import DatasetError, command_line, dataset_hash, load_manifest, load_samples
 from road_judge_node.train import manifest_path_of, metrics_of
 
@@ -68,7 +68,7 @@ def errors_by_standard(samples: list[dict], labels: np.ndarray, predictions: np.
     groups: dict = {}
     for sample, truth, guess in zip(samples, labels, predictions):
         standards = sample["verdict"].get("standards") or ["(none)"]
-        key = (standards[0], CLASSES[truth])
+        key = (standards[0], LIABILITY_CLASSES[truth])
         entry = groups.setdefault(key, {"standard": key[0], "label": key[1], "samples": 0, "errors": 0})
         entry["samples"] += 1
         entry["errors"] += int(truth != guess)
@@ -85,13 +85,13 @@ def plot_confusion(confusion: list[list[int]], path: Path, title: str) -> None:
     rows = np.maximum(matrix.sum(axis=1, keepdims=True), 1)
     figure, axis = plt.subplots(figsize=(4.6, 4.0))
     axis.imshow(matrix / rows, cmap="Blues", vmin=0, vmax=1)
-    for i in range(len(CLASSES)):
-        for j in range(len(CLASSES)):
+    for i in range(len(LIABILITY_CLASSES)):
+        for j in range(len(LIABILITY_CLASSES)):
             share = matrix[i, j] / rows[i, 0]
             axis.text(j, i, f"{matrix[i, j]}\n{share:.1%}", ha="center", va="center",
                       color="white" if share > 0.5 else "black", fontsize=9)
-    axis.set_xticks(range(len(CLASSES)), CLASSES)
-    axis.set_yticks(range(len(CLASSES)), CLASSES)
+    axis.set_xticks(range(len(LIABILITY_CLASSES)), LIABILITY_CLASSES)
+    axis.set_yticks(range(len(LIABILITY_CLASSES)), LIABILITY_CLASSES)
     axis.set(xlabel="predicted", ylabel="KG rules (truth)", title=title)
     figure.tight_layout()
     atomic.write_figure(figure, path, dpi=120)
@@ -131,14 +131,14 @@ def format_report(result: dict) -> str:
         f"| weighted recall | {m['weighted_recall']:.4f} | |",
         f"| weighted F1 | {m['weighted_f1']:.4f} | >= {GOALS['weighted_f1']} |",
     ]
-    for name in CLASSES:
+    for name in LIABILITY_CLASSES:
         per = m["per_class"][name]
         recall = "n/a" if per["recall"] is None else f"{per['recall']:.4f}"
         goal = f">= {GOALS['shared_recall']}" if name == "shared" else ""
         lines.append(f"| recall {name} (support {per['support']}) | {recall} | {goal} |")
     lines += ["", "Confusion matrix (rows: KG-rule label, columns: prediction):", "",
-              "| truth \\ predicted | " + " | ".join(CLASSES) + " |", "|---|" + "---:|" * len(CLASSES)]
-    for name, row in zip(CLASSES, m["confusion"]):
+              "| truth \\ predicted | " + " | ".join(LIABILITY_CLASSES) + " |", "|---|" + "---:|" * len(LIABILITY_CLASSES)]
+    for name, row in zip(LIABILITY_CLASSES, m["confusion"]):
         lines.append(f"| {name} | " + " | ".join(str(v) for v in row) + " |")
     errors = [e for e in result.get("errors_by_standard", []) if e["errors"]]
     if errors:
@@ -169,7 +169,7 @@ def evaluate(model_path: Path, data_dir: Path, split: str = "test", report_prefi
     mismatch = frame_mismatch(classifier.input_spec, manifest["config"])
     if mismatch:
         raise DatasetError(f"{data_dir / 'manifest.json'}: {mismatch}")
-    labels = np.array([CLASSES.index(s["label"]) for s in samples])
+    labels = np.array([LIABILITY_CLASSES.index(s["label"]) for s in samples])
     predictions, facts = predict_samples(classifier, samples, progress=progress)
     metrics = metrics_of(labels, predictions)
     train_data = classifier.metadata.get("dataset", {})

@@ -19,6 +19,7 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import Float32
 
 from msgs_json import topics
+from msgs_json.vocabulary import SCENARIOS
 from road_runtime.ros_support import MessageGate, declare_seconds, image_array, qos, stamp_key
 from road_judge_node.backends import BackendError, RulesBackend, VitBackend, default_model_path
 
@@ -35,9 +36,9 @@ class JudgeNode(Node):
         model_paths = {
             scenario: self.declare_parameter(f"model_{scenario}", default_model_path(scenario), ParameterDescriptor(
                 description=f"ViT checkpoint for the {scenario} scenario", **read_only)).value
-            for scenario in ("intersection", "roundabout")
+            for scenario in SCENARIOS
         }
-        scenarios = self.declare_parameter("scenarios", ["intersection", "roundabout"], ParameterDescriptor(
+        scenarios = self.declare_parameter("scenarios", list(SCENARIOS), ParameterDescriptor(
             description="scenarios to load ViT models for", **read_only)).value
         device = self.declare_parameter("device", "cpu", ParameterDescriptor(description="torch device of the ViT", **read_only)).value
         test_time_turns = self.declare_parameter("test_time_turns", False, ParameterDescriptor(

@@ -24,13 +24,13 @@ import numpy as np
 
 from road_runtime import atomic
 from road_judge_node import classifier as clf
-from road_judge_node.dataset import CLASSES, DatasetError, command_line, dataset_hash, load_manifest, load_samples
+from road_judge_node.dataset import DatasetError, command_line, dataset_hash, load_manifest, load_samples
 
 REPO = Path(__file__).resolve().parents[1]
 
 
 @dataclass
-class TrainConfig:
+class ClassifierTrainConfig:
     """Training hyper-parameters (one place; stored in the checkpoint and checked on resume)."""
 
     epochs: int = 40
@@ -123,7 +123,7 @@ def load_frames(samples: list[dict], input_spec: dict, progress: bool = True) ->
 
 
 def labels_of(samples: list[dict]) -> np.ndarray:
-    return np.array([CLASSES.index(s["label"]) for s in samples], dtype=np.int64)
+    return np.array([LIABILITY_CLASSES.index(s["label"]) for s in samples], dtype=np.int64)
 
 
 MAX_CLASS_WEIGHT = 10.0
@@ -133,14 +133,14 @@ dominate the loss so much that training turns unstable."""
 
 def class_weights(labels: np.ndarray) -> np.ndarray:
     """Inverse-frequency weights (1 for a balanced set), capped at MAX_CLASS_WEIGHT; an absent class gets 1."""
-    counts = np.bincount(labels, minlength=len(CLASSES)).astype(float)
-    weights = np.where(counts > 0, len(labels) / (len(CLASSES) * np.maximum(counts, 1)), 1.0)
+    counts = np.bincount(labels, minlength=len(LIABILITY_CLASSES)).astype(float)
+    weights = np.where(counts > 0, len(labels) / (len(LIABILITY_CLASSES) * np.maximum(counts, 1)), 1.0)
     return np.minimum(weights, MAX_CLASS_WEIGHT)
 
 
 def metrics_of(labels: np.ndarray, predictions: np.ndarray) -> dict:
     """Accuracy, weighted precision/recall/F1 (the paper's Table 5), per-class recall, confusion matrix."""
-    count = len(CLASSES)
+    count = len(LIABILITY_CLASSES)
     confusion = np.zeros((count, count), dtype=int)
     for truth, guess in zip(labels, predictions):
         confusion[truth, guess] += 1
@@ -160,7 +160,7 @@ def metrics_of(labels: np.ndarray, predictions: np.ndarray) -> dict:
         "weighted_f1": float((f1 * weights).sum()),
         "per_class": {name: {"support": int(support[k]), "precision": float(precision[k]),
                              "recall": float(recall[k]) if support[k] else None, "f1": float(f1[k])}
-                      for k, name in enumerate(CLASSES)},
+                      for k, name in enumerate(LIABILITY_CLASSES)},
         "confusion": confusion.tolist(),
     }
 
@@ -198,7 +198,7 @@ def git_commit() -> str | None:
 
 
 class Trainer:
-    def __init__(self, config: TrainConfig, data_dir: Path, out: Path, run_dir: Path, device: str = "cpu",
+    def __init__(self, config: ClassifierTrainConfig, data_dir: Path, out: Path, run_dir: Path, device: str = "cpu",
                  threads: int | None = None, progress: bool = True, command: str | None = None):
         self.config, self.data_dir, self.out, self.run_dir = config, Path(data_dir), Path(out), Path(run_dir)
         self.device, self.threads, self.progress = device, threads, progress
@@ -240,8 +240,8 @@ class Trainer:
         manifest = self.data_manifest
         return {
             "scenario": manifest["config"]["scenario"],
-            "classes": list(CLASSES),
-            "ratio": dict(clf.RATIO),
+            "classes": list(LIABILITY_CLASSES),
+            "ratio": dict(LIABILITY_RATIO),
             "input": dict(self.config.input),
             "model": self.model_spec,
             "fact_heads": self.fact_heads,
@@ -351,7 +351,7 @@ class Trainer:
         scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, schedule)
         start_epoch, history, best = self._resume_state(model, optimizer, scheduler)
         weights = class_weights(self.train_y)
-        loss_weights = torch.tensor(weights if config.balance == "weights" else np.ones(len(CLASSES)),
+        loss_weights = torch.tensor(weights if config.balance == "weights" else np.ones(len(LIABILITY_CLASSES)),
                                     dtype=torch.float32, device=self.device)
         criterion = torch.nn.CrossEntropyLoss(weight=loss_weights, label_smoothing=config.label_smoothing)
         plain_criterion = torch.nn.CrossEntropyLoss()
@@ -501,7 +501,7 @@ def default_run_dir(model_path: Path) -> Path:
 def cmd_train(args) -> int:
     import shutil
 
-    config = TrainConfig(epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, noise_std=args.noise_std,
+    config = ClassifierTrainConfig(epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, noise_std=args.noise_std,
                          balance=args.balance, seed=args.seed, rotate=not args.no_rotate,
                          fact_weight=args.fact_weight)
     config.input.update({"crop_px": args.crop_px, "input_px": args.input_px})
@@ -548,11 +548,11 @@ def register(verbs) -> None:
     train.add_argument("--data", required=True, help="dataset directory (road dataset generate)")
     train.add_argument("--out", required=True, help="model file to write, e.g. ros_ws/models/judge_intersection.pt")
     train.add_argument("--device", default="cpu", choices=["cpu", "cuda"])
-    train.add_argument("--epochs", type=int, default=TrainConfig.epochs)
-    train.add_argument("--batch-size", type=int, default=TrainConfig.batch_size)
-    train.add_argument("--lr", type=float, default=TrainConfig.lr)
-    train.add_argument("--noise-std", type=float, default=TrainConfig.noise_std, help="Gaussian-noise augmentation std")
-    train.add_argument("--balance", choices=["weights", "sampler", "none"], default=TrainConfig.balance,
+    train.add_argument("--epochs", type=int, default=ClassifierTrainConfig.epochs)
+    train.add_argument("--batch-size", type=int, default=ClassifierTrainConfig.batch_size)
+    train.add_argument("--lr", type=float, default=ClassifierTrainConfig.lr)
+    train.add_argument("--noise-std", type=float, default=ClassifierTrainConfig.noise_std, help="Gaussian-noise augmentation std")
+    train.add_argument("--balance", choices=["weights", "sampler", "none"], default=ClassifierTrainConfig.balance,
                        help="remedy for the rare shared class (default: inverse-frequency loss weights)")
     train.add_argument("--seed", type=int, default=0)
     train.add_argument("--no-rotate", action="store_true",
@@ -568,7 +568,7 @@ def register(verbs) -> None:
                        help="channel widths of the stride-2 convolution stem before the transformer (timm HybridEmbed; "
                             "tokens then cover 2**len * patch-size pixels); default "
                             f"{','.join(map(str, model['conv_stem']))}; none: plain patch projection")
-    train.add_argument("--fact-weight", type=float, default=TrainConfig.fact_weight,
+    train.add_argument("--fact-weight", type=float, default=ClassifierTrainConfig.fact_weight,
                        help="weight of the auxiliary fact heads' loss (0: none; default %(default)s)")
     train.add_argument("--threads", type=int, default=None, help="torch CPU threads (default: torch's choice)")
     train.add_argument("--run-dir", default=None, help="resumable state + TensorBoard logs (default data/runs/<model>)")

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from msgs_json.vocabulary import SCENARIOS
 from road_runtime import atomic
 
 FORMAT = "road-policy/1"
@@ -66,7 +67,7 @@ def load_policy(path: str | Path) -> LoadedPolicy:
     if not isinstance(saved, dict) or saved.get("format") != FORMAT:
         raise PolicyFileError(f"policy file {path} is not a {FORMAT} file")
     metadata = saved.get("metadata")
-    if not isinstance(metadata, dict) or metadata.get("scenario") not in ("intersection", "roundabout") \
+    if not isinstance(metadata, dict) or metadata.get("scenario") not in SCENARIOS \
             or not isinstance(metadata.get("net_arch"), (list, dict)):
         raise PolicyFileError(f"policy file {path} has no metadata naming its scenario and network")
     # Files written before the attention extractor existed are MLP policies.

@@ -78,15 +78,17 @@ class TrainConfig:
 
     def validate(self) -> None:
         """ValueError naming the first field out of its range."""
+        from msgs_json.vocabulary import CORES, JUDGE_BACKENDS, SCENARIOS
         from road_policy_node.attention import POLICY_NETS
+        from road_policy_node.reward import REWARD_MODES
         from road_sim_node.session import check_fields
 
         checks = [
-            (self.scenario in ("intersection", "roundabout"), "scenario", "intersection or roundabout"),
-            (self.reward in ("road", "baseline"), "reward", "road or baseline"),
+            (self.scenario in SCENARIOS, "scenario", f"one of {SCENARIOS}"),
+            (self.reward in REWARD_MODES, "reward", f"one of {REWARD_MODES}"),
             (self.policy_net in POLICY_NETS, "policy_net", f"one of {POLICY_NETS}"),
-            (self.backend in ("auto", "vit", "rules"), "backend", "auto, vit or rules"),
-            (self.core in ("stock", "fast"), "core", "stock or fast"),
+            (self.backend in ("auto", *JUDGE_BACKENDS), "backend", f"one of {('auto', *JUDGE_BACKENDS)}"),
+            (self.core in CORES, "core", f"one of {CORES}"),
             (self.total_steps >= 1, "total_steps", ">= 1"),
             (1 <= self.sims <= 16, "sims", "in [1, 16]"),
             (self.n_steps >= 2 and self.n_steps % max(self.sims, 1) == 0, "n_steps", f">= 2 and divisible by sims ({self.sims})"),

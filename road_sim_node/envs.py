@@ -22,6 +22,7 @@ from highway_env.road.regulation import RegulatedRoad
 from highway_env.road.road import Road
 from highway_env.vehicle.behavior import IDMVehicle
 
+from msgs_json.vocabulary import INTERSECTION_ARMS, ROUTE_TURNS
 from road_sim_node import geometry
 from road_sim_node.impact import FrameObserver
 
@@ -141,7 +142,7 @@ class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
             return
         ego = self.controlled_vehicles[0]
         destination = geometry.intersection_destination_node(origin, "right")
-        arm = geometry.INTERSECTION_ARMS.index(origin)
+        arm = INTERSECTION_ARMS.index(origin)
         # Already on its turn and crawling (e.g. just moving off after giving way): the ego,
         # arriving at the speed limit, meets it while it turns.
         turn_lane = (f"ir{arm}", f"il{destination[1:]}", 0)
@@ -157,14 +158,14 @@ class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
 
     def _place_ego(self, origin: str, turn: str) -> str:
         """Move the ego highway-env put on the south arm to ``origin`` and route it for ``turn``."""
-        if origin not in geometry.INTERSECTION_ARMS:
-            raise ValueError(f"ego_origin must be one of {geometry.INTERSECTION_ARMS}, got {origin!r}")
+        if origin not in INTERSECTION_ARMS:
+            raise ValueError(f"ego_origin must be one of {INTERSECTION_ARMS}, got {origin!r}")
         if turn == "random":
-            turn = ("left", "straight", "right")[int(self.np_random.integers(0, 3))]
-        elif turn not in ("left", "straight", "right"):
-            raise ValueError(f"ego_turn must be left, straight, right or random, got {turn!r}")
+            turn = ROUTE_TURNS[int(self.np_random.integers(0, len(ROUTE_TURNS)))]
+        elif turn not in ROUTE_TURNS:
+            raise ValueError(f"ego_turn must be {', '.join(ROUTE_TURNS)} or random, got {turn!r}")
         ego = self.controlled_vehicles[0]
-        arm = geometry.INTERSECTION_ARMS.index(origin)
+        arm = INTERSECTION_ARMS.index(origin)
         if arm != 0:
             south_lane = ego.lane
             longitudinal, _ = south_lane.local_coordinates(ego.position)

@@ -26,7 +26,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from road_sim_node.session import SCENARIOS, SimConfig, episode_seed, make_env
+from msgs_json.vocabulary import SCENARIOS
+from road_sim_node.session import SimConfig, episode_seed, make_env
 
 POSITION_TOLERANCE_M = 1e-6
 """[m] largest ego position difference per step for an episode to count as equivalent."""

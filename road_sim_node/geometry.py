@@ -11,7 +11,8 @@ import math
 
 import numpy as np
 
-INTERSECTION_ARMS = ("south", "west", "north", "east")
+from msgs_json.vocabulary import INTERSECTION_ARMS
+
 COMPASS = {"s": "south", "e": "east", "n": "north", "w": "west"}
 # Counter-clockwise ring order in right-hand traffic, starting at the south entry.
 RING_NODES = ("se", "ex", "ee", "nx", "ne", "wx", "we", "sx")
@@ -79,7 +80,7 @@ def turn_between(scenario: str, origin: str | None, destination: str | None) -> 
 
 def intersection_destination_node(origin: str, turn: str) -> str:
     """highway-env destination node for a start arm and a turn ('south', 'left' -> 'o1')."""
-    offset = {"left": 1, "straight": 2, "right": 3}[turn]
+    offset = {name: offset for offset, name in TURN_BY_ARM_OFFSET.items()}[turn]
     return f"o{(INTERSECTION_ARMS.index(origin) + offset) % 4}"
 
 

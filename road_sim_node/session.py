@@ -12,15 +12,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from msgs_json.vocabulary import CORES, INTERSECTION_ARMS, ROUNDABOUT_EXITS, ROUTE_TURNS, SCENARIOS
 from road_sim_node import geometry
 from road_sim_node.bev import BevRenderer, road_canvas
 from road_sim_node.envs import ENV_CLASSES
 
-SCENARIOS = tuple(ENV_CLASSES)
-CORES = ("stock", "fast")
-OUTCOMES = ("crash", "arrival", "timeout", "off_road", "off_route")
-"""How an episode ends (road/observation and road/episode ``outcome``). Leaving the road or the
-planned route ends the episode (the paper's early termination), once, on the step it happens."""
 
 
 @dataclass
@@ -63,9 +59,9 @@ class SimConfig:
     def validate(self) -> None:
         checks = [
             (self.scenario in SCENARIOS, "scenario", f"one of {SCENARIOS}"),
-            (self.ego_origin in geometry.INTERSECTION_ARMS, "ego_origin", f"one of {geometry.INTERSECTION_ARMS}"),
-            (self.ego_turn in ("left", "straight", "right", "random"), "ego_turn", "left, straight, right or random"),
-            (self.ego_exit in ("east", "north", "west"), "ego_exit", "east, north or west"),
+            (self.ego_origin in INTERSECTION_ARMS, "ego_origin", f"one of {INTERSECTION_ARMS}"),
+            (self.ego_turn in (*ROUTE_TURNS, "random"), "ego_turn", f"{', '.join(ROUTE_TURNS)} or random"),
+            (self.ego_exit in ROUNDABOUT_EXITS, "ego_exit", f"{', '.join(ROUNDABOUT_EXITS[:-1])} or {ROUNDABOUT_EXITS[-1]}"),
             (isinstance(self.ego_lead, bool), "ego_lead", "true or false"),
             (not self.ego_lead or self.scenario == "intersection", "ego_lead", "false outside the intersection"),
             (0.0 < self.density <= 3.0, "density", "in (0, 3]"),

@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 import torch
 
-from road_runtime import atomic
+from msgs_json.vocabulary import LIABILITY_CLASSES
 from road_judge_node import classifier as clf
 from road_judge_node import dataset
-from road_judge_node.classifier import CLASSES, LiabilityClassifier, ModelFileError
-from road_judge_node.train import TrainConfig, Trainer, metrics_of
+from road_judge_node.classifier import LiabilityClassifier, ModelFileError
+from road_judge_node.train import ClassifierTrainConfig, Trainer, metrics_of
+from road_runtime import atomic
 
 FRAME = 256
 TINY_MODEL = {"img_size": 32, "patch_size": 8, "embed_dim": 32, "depth": 1, "num_heads": 2, "num_classes": 3}
@@ -54,8 +55,8 @@ def write_synthetic_dataset(directory: Path, count: int = 48, facts: bool = Fals
         ok, png = cv2.imencode(".png", synthetic_frame(label, rng))
         (directory / image).write_bytes(png.tobytes())
         lines.append({"episode": episode, "seed": seed, "split": split, "outcome": "crash", "notes": [],
-                      "sample": {"image": image, "image_sha256": str(episode), "label": CLASSES[label],
-                                 "verdict": {"liability_class": CLASSES[label],
+                      "sample": {"image": image, "image_sha256": str(episode), "label": LIABILITY_CLASSES[label],
+                                 "verdict": {"liability_class": LIABILITY_CLASSES[label],
                                              **({"facts": synthetic_facts(label)} if facts else {})},
                                  "collision": {},
                                  "behaviour": "synthetic", "episode_seed": seed}})
@@ -65,8 +66,8 @@ def write_synthetic_dataset(directory: Path, count: int = 48, facts: bool = Fals
     return directory
 
 
-def tiny_config(epochs: int = 1) -> TrainConfig:
-    config = TrainConfig(epochs=epochs, batch_size=16, warmup_epochs=0, lr=3e-3)
+def tiny_config(epochs: int = 1) -> ClassifierTrainConfig:
+    config = ClassifierTrainConfig(epochs=epochs, batch_size=16, warmup_epochs=0, lr=3e-3)
     config.input.update({"crop_px": 128, "input_px": 32})
     config.model = dict(TINY_MODEL)
     return config
@@ -86,7 +87,7 @@ def test_checkpoint_loads_with_weights_only_and_carries_metadata(trained):
     document = torch.load(model_path, weights_only=True)
     assert document["format"] == clf.CHECKPOINT_FORMAT
     metadata = document["metadata"]
-    assert metadata["classes"] == list(CLASSES)
+    assert metadata["classes"] == list(LIABILITY_CLASSES)
     assert metadata["scenario"] == "intersection"
     assert metadata["input"]["frame_size"] == FRAME and metadata["input"]["input_px"] == 32
     assert metadata["dataset"]["hash"] == dataset.load_manifest(data)["dataset_hash"]
@@ -103,8 +104,8 @@ def test_loaded_classifier_predicts_one_frame(trained):
     _, model_path, _, _ = trained
     judge = LiabilityClassifier.load(model_path)
     liability_class, probabilities = judge.predict(synthetic_frame(1, np.random.default_rng(5)))
-    assert liability_class in CLASSES
-    assert set(probabilities) == set(CLASSES)
+    assert liability_class in LIABILITY_CLASSES
+    assert set(probabilities) == set(LIABILITY_CLASSES)
     assert abs(sum(probabilities.values()) - 1.0) < 1e-5
     assert liability_class == max(probabilities, key=probabilities.get)
     assert judge.metadata["input"]["frame_size"] == FRAME
@@ -207,7 +208,7 @@ def test_weighted_metrics_match_a_hand_computed_example():
     assert metrics["per_class"]["primary"]["recall"] == pytest.approx(2 / 3)
     assert metrics["per_class"]["shared"]["precision"] == pytest.approx(1 / 2)
     f1 = {"primary": 2 / 3, "shared": 2 / 3, "secondary": 2 / 3}
-    assert metrics["weighted_f1"] == pytest.approx(sum(f1[c] * w for c, w in zip(CLASSES, (3 / 6, 1 / 6, 2 / 6))))
+    assert metrics["weighted_f1"] == pytest.approx(sum(f1[c] * w for c, w in zip(LIABILITY_CLASSES, (3 / 6, 1 / 6, 2 / 6))))
     assert metrics["confusion"] == [[2, 1, 0], [0, 1, 0], [1, 0, 1]]
 
 
@@ -221,7 +222,7 @@ def test_conv_stem_model_trains_and_loads_with_weights_only(tmp_path):
     assert classifier.model.patch_embed.grid_size == (4, 4)  # 32 px / (2 * 2 * 2) per token side
     assert classifier.metadata["model"]["conv_stem"] == [8, 16]
     liability_class, probabilities = classifier.predict(synthetic_frame(0, np.random.default_rng(1)))
-    assert liability_class in CLASSES and sum(probabilities.values()) == pytest.approx(1.0, abs=1e-5)
+    assert liability_class in LIABILITY_CLASSES and sum(probabilities.values()) == pytest.approx(1.0, abs=1e-5)
 
 
 @pytest.mark.parametrize("scenario, allowed", [("intersection", {0, 2}), ("roundabout", {0, 1, 2, 3})])
@@ -264,24 +265,18 @@ def test_fact_heads_are_trained_stored_and_read(tmp_path):
     metadata = torch.load(model_path, weights_only=True)["metadata"]
     # ego.vehicle_class has one value and other.in_roundabout only "True": no head for either.
     assert metadata["fact_heads"] == [{"fact": "ego.region", "values": ["entry", "exit", "ring"]}]
-    assert metadata["model"]["num_classes"] == len(CLASSES) + 3
+    assert metadata["model"]["num_classes"] == len(LIABILITY_CLASSES) + 3
     assert set(result["best"]["val_metrics"]["fact_accuracy"]) == {"ego.region"}
     classifier = LiabilityClassifier.load(model_path)
     readings = classifier.facts(synthetic_frame(2, np.random.default_rng(2)))
     assert set(readings) == {"ego.region"} and readings["ego.region"][0] in {"entry", "exit", "ring"}
-    assert classifier.probabilities(synthetic_frame(2, np.random.default_rng(2))[None]).shape == (1, len(CLASSES))
+    assert classifier.probabilities(synthetic_frame(2, np.random.default_rng(2))[None]).shape == (1, len(LIABILITY_CLASSES))
     from road_judge_node.evaluate import evaluate
 
     report = evaluate(model_path, data, "val", tmp_path / "report", progress=False)
     assert set(report["fact_accuracy"]) == {"ego.region"}
     assert sum(e["samples"] for e in report["errors_by_standard"]) == report["metrics"]["samples"]
     assert "Fact heads" in (tmp_path / "report.md").read_text()
-
-
-def test_the_models_classes_and_ratios_are_the_rules_ones():
-    from kg.inference import RATIO_BY_CLASS
-
-    assert clf.RATIO == RATIO_BY_CLASS and tuple(clf.RATIO) == CLASSES == dataset.CLASSES
 
 
 def test_a_checkpoint_changed_after_its_manifest_is_refused(tmp_path):

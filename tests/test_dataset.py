@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 from road_judge_node import dataset
-from road_judge_node.dataset import CLASSES, DatasetConfig, DatasetError
+from msgs_json.vocabulary import LIABILITY_CLASSES
+from road_judge_node.dataset import DatasetConfig, DatasetError
 from road_sim_node.frame_style import BEV_STYLE
 
 REPO = Path(__file__).resolve().parents[1]
@@ -45,7 +46,7 @@ def test_generate_writes_labelled_records_and_frames(reference):
     assert manifest["labeller"]["name"] == "kg"
     assert manifest["dataset_hash"] == dataset.dataset_hash(reference)
     for sample in samples:
-        assert sample["label"] in CLASSES
+        assert sample["label"] in LIABILITY_CLASSES
         assert Path(sample["image_path"]).is_file()
         assert sample["collision"]["schema"] == "road/collision"
         assert {"verdict", "behaviour", "episode_seed", "image_sha256"} <= set(sample)
@@ -256,6 +257,6 @@ def test_kg_labeller_labels_generated_collisions(reference):
     assert labeller.version.startswith(f"{__import__('kg.judge').judge.KG_VERSION}+data.")
     for sample in dataset.load_samples(reference):
         verdict = dataset.label_collision(labeller, sample["collision"])
-        assert verdict["liability_class"] in (*CLASSES, None)
+        assert verdict["liability_class"] in (*LIABILITY_CLASSES, None)
         if verdict["liability_class"] is not None:
             assert verdict["articles"], "a KG verdict cites its articles"

@@ -11,6 +11,7 @@ from highway_env import utils
 from highway_env.road.road import Road, RoadNetwork
 from highway_env.vehicle.behavior import IDMVehicle
 
+from msgs_json.vocabulary import SCENARIOS
 from road_sim_node import equivalence
 from road_sim_node.envs import ENV_CLASSES as STOCK_ENVS
 from road_sim_node.fast_core import ENV_CLASSES as FAST_ENVS
@@ -20,8 +21,6 @@ from road_sim_node.fast_core.road import (
     predict_constant_speed,
     rotated_rectangles_clearly_disjoint,
 )
-
-SCENARIOS = ("intersection", "roundabout")
 
 
 def _stock_network(scenario: str) -> RoadNetwork:

@@ -11,7 +11,7 @@ from road_policy_node.graph_env import GraphDriveEnv, GraphVecEnv
 from road_policy_node.policy_io import PolicyFileError, load_policy, save_policy
 from road_policy_node.reward import RewardConfig
 from road_sim_node.node import SimNode
-from road_sim_node.session import OUTCOMES
+from msgs_json.vocabulary import OUTCOMES
 
 
 def sim_node(context, namespace, scenario="intersection", seed=0):

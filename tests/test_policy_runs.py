@@ -13,7 +13,7 @@ from road.training_graph import open_graph_env
 from road_policy_node.graph_env import scenario_spaces
 from road_policy_node.policy_io import save_policy
 from road_policy_node.train import TrainConfig, checkpoint_timesteps, train
-from road_sim_node.session import OUTCOMES
+from msgs_json.vocabulary import OUTCOMES
 
 
 @pytest.fixture(scope="module")

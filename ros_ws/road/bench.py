@@ -14,7 +14,7 @@ import subprocess
 import sys
 import time
 
-
+from msgs_json.vocabulary import SCENARIOS
 from road_sim_node.equivalence import action_sequence, speed
 from road_sim_node.session import SimConfig, SimSession
 
@@ -73,7 +73,7 @@ def measure_graph(config: SimConfig, steps: int, timeout_s: float = 600) -> floa
 
 
 def bench_sim(args) -> int:
-    scenarios = ["intersection", "roundabout"] if args.scenario == "both" else [args.scenario]
+    scenarios = list(SCENARIOS) if args.scenario == "both" else [args.scenario]
     rows = []
     for scenario in scenarios:
         config = SimConfig(scenario=scenario, seed=args.seed, core=args.core)

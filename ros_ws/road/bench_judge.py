@@ -18,6 +18,7 @@ import numpy as np
 from rclpy.node import Node
 
 from msgs_json import topics
+from msgs_json.vocabulary import SCENARIOS
 from road_runtime.ros_support import MessageGate
 
 
@@ -122,7 +123,7 @@ def bench_end_to_end(scenario: str, count: int, seed: int, backend: str) -> Verd
 
 
 def bench_judge(args) -> int:
-    scenarios = ["intersection", "roundabout"] if args.scenario == "both" else [args.scenario]
+    scenarios = list(SCENARIOS) if args.scenario == "both" else [args.scenario]
     for scenario in scenarios:
         print(f"[bench judge] {scenario}: ViT on {args.collisions} collision frames ...", file=sys.stderr, flush=True)
         frames = collision_frames(scenario, args.collisions, args.seed)

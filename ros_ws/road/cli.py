@@ -95,6 +95,7 @@ def cmd_bench_judge(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from msgs_json.vocabulary import CORES, JUDGE_BACKENDS, SCENARIOS
     from road.graph import NODE_KINDS
 
     parser = argparse.ArgumentParser(
@@ -106,7 +107,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     demo = sub.add_parser("demo", help="the main job: run the graph on both scenarios and print what happens")
     demo.add_argument("--episodes", type=int, default=4, help="episodes per scenario (default 4)")
-    demo.add_argument("--scenario", choices=["intersection", "roundabout", "both"], default="both")
+    demo.add_argument("--scenario", choices=[*SCENARIOS, "both"], default="both")
     demo.add_argument("--seed", type=int, default=7, help="simulator seed (default 7)")
     demo.add_argument("--driver", choices=["aggressive", "cautious", "random", "mixed"],
                       help="drive with a scripted driver instead of the shipped policy")
@@ -157,18 +158,18 @@ def build_parser() -> argparse.ArgumentParser:
                                            "alone on the stock and on the fast core (their ratio: goal >= 3), as the ROS-free "
                                            "session (impact capture, BEV, JSON) and as the sim node in its own process driven "
                                            "over DDS, both on --core; prints steps/s and graph/env (goal >= 0.9).")
-    b_sim.add_argument("--scenario", choices=["intersection", "roundabout", "both"], default="both")
+    b_sim.add_argument("--scenario", choices=[*SCENARIOS, "both"], default="both")
     b_sim.add_argument("--steps", type=int, default=300, help="policy steps per measurement (default 300)")
-    b_sim.add_argument("--core", choices=["stock", "fast"], default="stock", help="simulation core of the session and graph runs")
+    b_sim.add_argument("--core", choices=CORES, default="stock", help="simulation core of the session and graph runs")
     b_sim.add_argument("--seed", type=int, default=0)
     b_sim.set_defaults(func=cmd_bench_sim)
     b_judge = benches.add_parser("judge", help="ViT latency per collision and collision -> verdict latency over DDS",
                                  description="Measures the shipped ViT's predict time on real collision frames (p50/p99) "
                                              "and, with sim and judge nodes in their own processes, the time from a "
                                              "collision event's BEV stamp to its verdict's arrival (goal: p99 < 20 ms).")
-    b_judge.add_argument("--scenario", choices=["intersection", "roundabout", "both"], default="both")
+    b_judge.add_argument("--scenario", choices=[*SCENARIOS, "both"], default="both")
     b_judge.add_argument("--collisions", type=int, default=100, help="collisions per measurement (default 100)")
-    b_judge.add_argument("--backend", choices=["vit", "rules"], default="vit", help="judge backend of the end-to-end run")
+    b_judge.add_argument("--backend", choices=JUDGE_BACKENDS, default="vit", help="judge backend of the end-to-end run")
     b_judge.add_argument("--seed", type=int, default=0)
     b_judge.set_defaults(func=cmd_bench_judge)
     _register_optional(sub, benches)

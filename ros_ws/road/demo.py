@@ -20,6 +20,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import Image
 
 from msgs_json import topics
+from msgs_json.vocabulary import SCENARIOS
 from road.graph import load_graph, parse_graph
 from road.launch import GraphRunner
 from road_runtime import atomic
@@ -167,7 +168,7 @@ def demo_specs(scenario: str, args) -> tuple[list, str]:
 def run_demo(args) -> int:
     from road.evaluate import TABLE_HEADER, EvaluationResult, table_row
 
-    scenarios = ["intersection", "roundabout"] if args.scenario == "both" else [args.scenario]
+    scenarios = list(SCENARIOS) if args.scenario == "both" else [args.scenario]
     out = Path(args.out)
     rows, strip_written = [], None
     for scenario in scenarios:

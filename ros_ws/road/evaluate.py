@@ -13,8 +13,7 @@ from contextlib import ExitStack
 from dataclasses import dataclass, field
 
 from road_sim_node.scripted import DRIVERS, ScriptedDriver
-from road_sim_node.session import OUTCOMES
-CLASSES = ("primary", "shared", "secondary")
+from msgs_json.vocabulary import LIABILITY_CLASSES, OUTCOMES
 
 
 @dataclass
@@ -23,7 +22,7 @@ class EvaluationResult:
     policy: str
     episodes: int = 0
     outcomes: dict = field(default_factory=lambda: {o: 0 for o in OUTCOMES})
-    liability: dict = field(default_factory=lambda: {c: 0 for c in CLASSES})
+    liability: dict = field(default_factory=lambda: {c: 0 for c in LIABILITY_CLASSES})
     unjudged_crashes: int = 0
     judge_backend: str = ""
     policy_timesteps: int | None = None
@@ -44,7 +43,7 @@ class EvaluationResult:
         self.outcomes[info["outcome"]] += 1
         if info["outcome"] == "crash":
             verdict = info.get("verdict") or {}
-            if verdict.get("liability_class") in CLASSES:
+            if verdict.get("liability_class") in LIABILITY_CLASSES:
                 self.liability[verdict["liability_class"]] += 1
             else:
                 self.unjudged_crashes += 1

@@ -21,6 +21,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from road_policy_node.reward import REWARD_MODES
+
 COLUMNS = ("CR", "TO", "SU", "OR", "PR", "SH", "SE")
 # Two-sided 95% Student t quantiles by degrees of freedom.
 T_95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262, 10: 2.228}
@@ -148,7 +150,7 @@ def train_to_convergence(config: ExperimentConfig, out: Path) -> dict:
     from road_runtime import atomic
     from road_policy_node.curves import convergence
 
-    runs = [(reward, seed) for seed in range(config.seeds) for reward in ("road", "baseline")]
+    runs = [(reward, seed) for seed in range(config.seeds) for reward in REWARD_MODES]
     target = {run: max(config.steps, _trained_steps(out / "runs" / f"{run[0]}_s{run[1]}")) for run in runs}
     records = {}
     while True:
@@ -222,7 +224,7 @@ def ship(scenario: str, out: Path, models: Path, command: str) -> list[Path]:
     from road_runtime import atomic
 
     written = []
-    for reward in ("road", "baseline"):
+    for reward in REWARD_MODES:
         seed = best_seed(out, reward)
         run = out / "runs" / f"{reward}_s{seed}"
         target = models / f"policy_{scenario}_{reward}.pt"
@@ -293,7 +295,7 @@ def write_table(config: ExperimentConfig, out: Path, records: dict) -> Path:
     from road_runtime import atomic
 
     rows, per_seed = [], {}
-    for reward in ("road", "baseline"):
+    for reward in REWARD_MODES:
         seeds = [seed for r, seed in records if r == reward]
         results = [json.loads((out / "runs" / f"{reward}_s{seed}" / "evaluation.json").read_text()) for seed in seeds]
         per_seed[reward] = {column: [r["rates"][column] for r in results] for column in COLUMNS}

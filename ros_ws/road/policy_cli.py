@@ -7,13 +7,16 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
+from msgs_json.vocabulary import CORES, JUDGE_BACKENDS, SCENARIOS
+from road_policy_node.reward import REWARD_MODES
+
 
 def _train_args(parser) -> None:
     from road_policy_node.train import TrainConfig
 
     defaults = TrainConfig()
-    parser.add_argument("--scenario", choices=["intersection", "roundabout"], default=defaults.scenario)
-    parser.add_argument("--reward", choices=["road", "baseline"], default=defaults.reward,
+    parser.add_argument("--scenario", choices=SCENARIOS, default=defaults.scenario)
+    parser.add_argument("--reward", choices=REWARD_MODES, default=defaults.reward,
                         help="road: crash penalty scaled by the judge's liability ratio; baseline: uniform")
     parser.add_argument("--total-steps", type=int, default=defaults.total_steps, help=f"(default {defaults.total_steps})")
     parser.add_argument("--seed", type=int, default=defaults.seed)
@@ -29,9 +32,9 @@ def _train_args(parser) -> None:
                         help="attention: ego-attention over the vehicles' rows; mlp: an MLP on the flat table "
                              f"(default {defaults.policy_net})")
     parser.add_argument("--sims", type=int, default=defaults.sims, help="simulator processes feeding the learner (default 2)")
-    parser.add_argument("--backend", choices=["auto", "vit", "rules"], default=defaults.backend,
+    parser.add_argument("--backend", choices=["auto", *JUDGE_BACKENDS], default=defaults.backend,
                         help="judge backend (auto: the ViT when ros_ws/models has its checkpoint, else the rules)")
-    parser.add_argument("--core", choices=["stock", "fast"], default=defaults.core, help="simulation core")
+    parser.add_argument("--core", choices=CORES, default=defaults.core, help="simulation core")
     parser.add_argument("--n-steps", type=int, default=defaults.n_steps, help="rollout length per update, all simulators (Table 3: 4096)")
     parser.add_argument("--learning-rate", type=float, default=defaults.learning_rate)
     parser.add_argument("--checkpoint-every", type=int, default=defaults.checkpoint_every)
@@ -129,12 +132,12 @@ def register(subparsers) -> None:
                                      description="Runs EPISODES episodes through sim + judge nodes and prints crash, "
                                                  "timeout and success rates, and the judge's responsibility split of crashes.")
     evaluate.add_argument("--policy", required=True, help="policy.pt file, or scripted:<aggressive|cautious|random|idle|mixed>")
-    evaluate.add_argument("--scenario", choices=["intersection", "roundabout"], required=True)
+    evaluate.add_argument("--scenario", choices=SCENARIOS, required=True)
     evaluate.add_argument("--episodes", type=int, default=100)
     evaluate.add_argument("--seed", type=int, default=1000, help="simulator seeds (use ones never trained on)")
     evaluate.add_argument("--sims", type=int, default=2)
-    evaluate.add_argument("--backend", choices=["auto", "vit", "rules"], default="auto")
-    evaluate.add_argument("--core", choices=["stock", "fast"], default="stock")
+    evaluate.add_argument("--backend", choices=["auto", *JUDGE_BACKENDS], default="auto")
+    evaluate.add_argument("--core", choices=CORES, default="stock")
     evaluate.add_argument("--kg-uri", default="", help="rule backend's KG: '' embedded FalkorDB, bolt://..., or memory")
     evaluate.add_argument("--json", action="store_true", help="print the result as JSON")
     evaluate.add_argument("--output", help="also write the result as JSON to this file")
@@ -151,7 +154,7 @@ def register(subparsers) -> None:
     from road.experiment import ExperimentConfig
 
     paper = ExperimentConfig()
-    experiment.add_argument("--scenario", choices=["intersection", "roundabout"], required=True)
+    experiment.add_argument("--scenario", choices=SCENARIOS, required=True)
     experiment.add_argument("--seeds", type=int, default=paper.seeds, help=f"training seeds per reward (default {paper.seeds})")
     experiment.add_argument("--steps", type=int, default=paper.steps,
                             help=f"first training budget per run (default {paper.steps})")
@@ -162,8 +165,8 @@ def register(subparsers) -> None:
     experiment.add_argument("--episodes", type=int, default=paper.episodes, help=f"evaluation episodes per policy (default {paper.episodes})")
     experiment.add_argument("--parallel", type=int, default=paper.parallel, help="training processes at a time")
     experiment.add_argument("--sims", type=int, default=paper.sims, help="simulators per training process")
-    experiment.add_argument("--core", choices=["stock", "fast"], default=paper.core)
-    experiment.add_argument("--backend", choices=["auto", "vit", "rules"], default=paper.backend,
+    experiment.add_argument("--core", choices=CORES, default=paper.core)
+    experiment.add_argument("--backend", choices=["auto", *JUDGE_BACKENDS], default=paper.backend,
                             help="judge in training and evaluation (the paper: vit; auto = vit when shipped)")
     experiment.add_argument("--n-steps", type=int, default=paper.n_steps, help=f"PPO rollout length (Table 3: {paper.n_steps})")
     experiment.add_argument("--seed-pool", type=int, default=paper.seed_pool,

@@ -17,10 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from road_runtime import atomic
+from msgs_json.vocabulary import LIABILITY_CLASSES
 from road_judge_node.classifier import LiabilityClassifier, ModelFileError, fact_value, frame_mismatch
 from road_judge_node.dataset import DatasetError, command_line, dataset_hash, load_manifest, load_samples
 from road_judge_node.train import manifest_path_of, metrics_of
+from road_runtime import atomic
 
 GOALS = {"accuracy": 0.95, "weighted_f1": 0.95, "shared_recall": 0.8}
 """Issue 4's goal on held-out test sets of >= 500 collisions per scenario."""

@@ -22,9 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from road_runtime import atomic
+from msgs_json.vocabulary import LIABILITY_CLASSES, LIABILITY_RATIO
 from road_judge_node import classifier as clf
 from road_judge_node.dataset import DatasetError, command_line, dataset_hash, load_manifest, load_samples
+from road_runtime import atomic
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -7,11 +7,11 @@ from rclpy.parameter import Parameter
 from stable_baselines3 import PPO
 from stable_baselines3.common.env_checker import check_env
 
+from msgs_json.vocabulary import LIABILITY_RATIO, OUTCOMES
 from road_policy_node.graph_env import GraphDriveEnv, GraphVecEnv
 from road_policy_node.policy_io import PolicyFileError, load_policy, save_policy
 from road_policy_node.reward import RewardConfig
 from road_sim_node.node import SimNode
-from msgs_json.vocabulary import OUTCOMES
 
 
 def sim_node(context, namespace, scenario="intersection", seed=0):
@@ -50,6 +50,49 @@ def test_episode_rewards_are_the_sum_of_audited_terms(ros_context):
         assert sim.session.step_count == steps
     finally:
         env.close()
+        sim.destroy_node()
+
+
+def test_in_road_mode_a_crash_costs_the_penalty_times_the_judges_liability_ratio(ros_context):
+    """The ROAD crash term audited through the env: an ego on the priority road that keeps its speed
+    is hit by traffic that had to give way, so the rules judge it secondary (ratio 0), where the
+    baseline would have charged the full penalty."""
+    from road_judge_node.node import JudgeNode
+
+    sim = SimNode("road_sim", namespace="/road_audit", context=ros_context, parameter_overrides=[
+        Parameter("scenario", value="intersection"), Parameter("seed", value=4), Parameter("image_size", value=64),
+        Parameter("ego_origin", value="west"), Parameter("ego_turn", value="straight"), Parameter("density", value=2.0)])
+    judge = JudgeNode("road_judge", namespace="/road_audit", context=ros_context, parameter_overrides=[
+        Parameter("backend", value="rules"), Parameter("kg_uri", value="memory"),
+        Parameter("scenarios", value=["intersection"])])
+    env = GraphDriveEnv("intersection", "/road_audit", RewardConfig(mode="road"), verdict_timeout_s=30.0,
+                        context=ros_context, extra_nodes=[sim, judge])
+    judged = []
+    try:
+        for _ in range(10):
+            env.reset()
+            idle = sim.session.action_names.index("IDLE")  # keep the speed the ego has
+            done = False
+            while not done:
+                _, reward, terminated, truncated, info = env.step(idle)
+                terms = info["reward_terms"]
+                assert reward == pytest.approx(sum(v for k, v in terms.items() if k != "total"), abs=1e-9)
+                done = terminated or truncated
+            if info["outcome"] == "crash":
+                judged.append(info)
+                if info["verdict"]["liability_class"] != "primary":
+                    break
+        assert judged and judged[-1]["verdict"]["liability_class"] != "primary", \
+            f"no crash judged shared or secondary in 10 episodes: {[i['verdict']['liability_class'] for i in judged]}"
+        for info in judged:
+            verdict = info["verdict"]
+            assert info["verdict_source"] == "judge" and verdict["backend"] == "rules"
+            assert verdict["liability_ratio"] == LIABILITY_RATIO[verdict["liability_class"]]
+            assert info["reward_terms"]["crash"] == pytest.approx(-20.0 * verdict["liability_ratio"])
+        assert env.link.fallbacks == 0
+    finally:
+        env.close()
+        judge.destroy_node()
         sim.destroy_node()
 
 

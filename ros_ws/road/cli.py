@@ -112,6 +112,8 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--driver", choices=["aggressive", "cautious", "random", "mixed"],
                       help="drive with a scripted driver instead of the shipped policy")
     demo.add_argument("--out", default="runs/demo", help="where the key-frame strip PNG goes (default runs/demo)")
+    demo.add_argument("--kg-uri", default="", help="the judge's knowledge graph: '' embedded FalkorDB (default, after "
+                                                   "`road kg load`), bolt://..., or memory")
     demo.set_defaults(func=cmd_demo)
 
     launch = sub.add_parser("launch", help="start the nodes of a graph file (ros_ws/launch/*.yaml)",

@@ -9,6 +9,7 @@ the command that makes them; ``--driver`` replaces the policy by a scripted driv
 
 from __future__ import annotations
 
+import json
 import sys
 import time
 from collections import deque
@@ -152,7 +153,7 @@ def demo_specs(scenario: str, args) -> tuple[list, str]:
                   f"using {instead} instead", file=sys.stderr)
     vit = judge_model.is_file()
     judge = {"kind": "judge", "name": "road_judge", "parameters": {
-        "backend": "vit" if vit else "rules", "scenarios": [scenario], "explain_with_rules": vit}}
+        "backend": "vit" if vit else "rules", "scenarios": [scenario], "explain_with_rules": vit, "kg_uri": args.kg_uri}}
     sim = {"kind": "sim", "name": "road_sim", "parameters": {"scenario": scenario, "seed": args.seed}}
     if args.driver or not policy.is_file():
         behaviour = args.driver or "mixed"
@@ -161,7 +162,8 @@ def demo_specs(scenario: str, args) -> tuple[list, str]:
         return parse_graph({"nodes": [sim, judge, driver]}, "demo"), f"scripted {behaviour} driver"
     overrides = [f"road_sim.scenario={scenario}", f"road_sim.seed={args.seed}", f"road_policy.episodes={args.episodes}",
                  f"road_policy.policy={policy}", f"road_judge.scenarios=[{scenario}]",
-                 f"road_judge.backend={judge['parameters']['backend']}", f"road_judge.explain_with_rules={str(vit).lower()}"]
+                 f"road_judge.backend={judge['parameters']['backend']}", f"road_judge.explain_with_rules={str(vit).lower()}",
+                 f"road_judge.kg_uri={json.dumps(args.kg_uri)}"]  # JSON is YAML: any text stays a string
     return load_graph(DEMO_GRAPH, overrides), f"policy {policy.relative_to(REPO)}"
 
 

@@ -46,7 +46,10 @@ def write_image(path: str | Path, image_bgr) -> Path:
     import cv2
 
     path = Path(path)
-    ok, encoded = cv2.imencode(path.suffix or ".png", image_bgr)
+    try:
+        ok, encoded = cv2.imencode(path.suffix or ".png", image_bgr)
+    except cv2.error:  # no encoder for the suffix
+        ok = False
     if not ok:
         raise ValueError(f"OpenCV cannot encode a {image_bgr.dtype} {image_bgr.shape} image as {path.suffix or '.png'} ({path})")
     write_bytes(path, encoded.tobytes())

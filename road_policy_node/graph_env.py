@@ -21,6 +21,7 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 from msgs_json import topics
+from road_policy_node.lockstep import LockStepClient
 from road_runtime.ros_support import MessageGate
 from road_policy_node.reward import RewardConfig, reward_terms
 from road_sim_node.session import SimConfig, make_env
@@ -60,7 +61,8 @@ class SimulatorDied(RuntimeError):
 
 
 class SimLink:
-    """Lock-step conversation with one simulator namespace, plus the judge's verdicts there."""
+    """One simulator namespace for the learner: the lock-step client there, the collision events
+    (for the rule fallback) and the reward of each step."""
 
     render_mode = None  # SB3's VecEnv asks every sub-environment; frames go to the judge, not to a screen
 
@@ -77,50 +79,31 @@ class SimLink:
         self.fallback = fallback
         self.rule_judge = rule_judge
         self.gate = MessageGate(self.node)
-        self.action_pub = self.gate.publisher(topics.ACTION)
-        self.gate.subscribe(topics.OBSERVATION, self._on_observation)
-        self.gate.subscribe(topics.VERDICT, self._on_verdict)
+        self.client = LockStepClient(self.node, self.gate, verdict_timeout_s)
         self.gate.subscribe(topics.COLLISION, self._on_collision)
-        self.episode = -1
-        self.expected: tuple[int, int] | None = None
-        self.observation: dict | None = None
-        self.verdicts: dict[str, dict] = {}
         self.collisions: dict[str, dict] = {}
-        self.crash_seen_at: float | None = None
         self.fallbacks = 0
         self.crash_verdicts: list[dict] = []
-
-    # --- subscriptions -------------------------------------------------------------------
-    def _on_observation(self, observation: dict) -> None:
-        if self.expected == (observation["episode"], observation["step"]):
-            self.observation = observation
-
-    def _on_verdict(self, verdict: dict) -> None:
-        self.verdicts[verdict["collision_id"]] = verdict
 
     def _on_collision(self, collision: dict) -> None:
         self.collisions[collision["collision_id"]] = collision
 
+    @property
+    def observation(self) -> dict | None:
+        """The observation that answers the last command (None until it arrives)."""
+        return self.client.observation
+
     # --- commands ------------------------------------------------------------------------
     def connected(self) -> bool:
-        return self.action_pub.get_subscription_count() > 0
+        return self.client.connected()
 
     def send_reset(self, seed: int | None = None) -> None:
-        self.episode += 1
-        self._expect(self.episode, 0)
-        self.gate.publish(self.action_pub, topics.ACTION, {"command": "reset", "episode": self.episode, "step": 0, "seed": seed})
+        self.collisions.clear()
+        self.client.send_reset(self.client.episode + 1, seed)
 
     def send_step(self, action: int) -> None:
-        step = self.observation["step"]
-        self._expect(self.episode, step + 1)
-        self.gate.publish(self.action_pub, topics.ACTION, {"command": "step", "episode": self.episode, "step": step, "action": int(action)})
-
-    def _expect(self, episode: int, step: int) -> None:
-        self.expected = (episode, step)
-        self.observation = None
-        self.crash_seen_at = None
-        self.verdicts.clear()
         self.collisions.clear()
+        self.client.send_step(action)
 
     # --- completion ----------------------------------------------------------------------
     def ready(self) -> bool:
@@ -129,12 +112,7 @@ class SimLink:
             return False
         if observation["outcome"] != "crash" or self.reward.mode == "baseline":
             return True
-        collision_id = observation["collision_id"]
-        if collision_id is None or collision_id in self.verdicts:
-            return True
-        if self.crash_seen_at is None:
-            self.crash_seen_at = time.monotonic()
-        return time.monotonic() - self.crash_seen_at > self.verdict_timeout_s
+        return self.client.verdicts.settled(observation["collision_id"])
 
     def result(self) -> tuple[np.ndarray, float, bool, bool, dict]:
         observation = self.observation
@@ -150,7 +128,7 @@ class SimLink:
         return flat_observation(observation), float(terms["total"]), bool(observation["terminated"]), bool(observation["truncated"]), info
 
     def _crash_liability(self, collision_id: str | None) -> tuple[float | None, dict | None, str]:
-        verdict = self.verdicts.get(collision_id) if collision_id else None
+        verdict = self.client.verdicts.get(collision_id)
         if verdict is not None and verdict["error"] is None:
             self.crash_verdicts.append(verdict)
             return verdict["liability_ratio"], verdict, "judge"
@@ -275,7 +253,7 @@ class GraphVecEnv(VecEnv):
         self.links = [SimLink(self.graph.context, ns, reward or RewardConfig(), verdict_timeout_s, fallback, rule_judge)
                       for ns in namespaces]
         for link, first in zip(self.links, first_episodes or []):
-            link.episode = first - 1  # a resumed run continues the episode numbering (and seeds)
+            link.client.episode = first - 1  # a resumed run continues the episode numbering (and seeds)
         for link in self.links:
             self.graph.add(link.node)
         observation_space, action_space = scenario_spaces(scenario)

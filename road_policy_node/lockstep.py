@@ -1,4 +1,11 @@
-"""The driving loop shared by every node that steers the simulator: scripted or learned."""
+"""Steering a simulator in lock-step: the one protocol client, the one verdict wait, the driving loop.
+
+:class:`LockStepClient` speaks ROAD's lock-step protocol with one simulator (a command out, then the
+observation that answers it) and keeps the judge's verdicts there in a :class:`VerdictWait`. The
+driving loop of every node that steers the simulator, scripted or learned (:class:`LockStepDriver`),
+and the learner's environment (``road_policy_node.graph_env.SimLink``) are built on it; the demo's
+monitor waits for verdicts with the same :class:`VerdictWait`.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +16,105 @@ from rclpy.node import Node
 
 from msgs_json import topics
 from road_runtime.ros_support import MessageGate, declare_seconds
+
+
+class VerdictWait:
+    """The judge's verdicts by collision id, and how long a crash waits for its verdict."""
+
+    def __init__(self, timeout_s: float):
+        self.timeout_s = timeout_s
+        self.verdicts: dict[str, dict] = {}
+        self._waiting_since: dict[str, float] = {}
+        """Collision id -> monotonic time its wait began."""
+
+    def add(self, verdict: dict) -> None:
+        self.verdicts[verdict["collision_id"]] = verdict
+
+    def get(self, collision_id: str | None) -> dict | None:
+        return self.verdicts.get(collision_id) if collision_id else None
+
+    def arrived(self, collision_id: str) -> bool:
+        return collision_id in self.verdicts
+
+    def start(self, collision_id: str) -> None:
+        """Begin the wait for this collision's verdict (a second call keeps the first start)."""
+        self._waiting_since.setdefault(collision_id, time.monotonic())
+
+    def settled(self, collision_id: str | None) -> bool:
+        """Whether waiting is over: no collision, its verdict has arrived, or ``timeout_s`` has passed
+        since the wait began (it begins now if it had not)."""
+        if collision_id is None or collision_id in self.verdicts:
+            return True
+        self.start(collision_id)
+        return time.monotonic() - self._waiting_since[collision_id] > self.timeout_s
+
+    def clear(self) -> None:
+        """Forget every verdict and wait (late or duplicated verdicts of earlier steps are no use)."""
+        self.verdicts.clear()
+        self._waiting_since.clear()
+
+
+class LockStepClient:
+    """ROAD's lock-step protocol with the simulator of ``node``'s namespace, from the steering side.
+
+    Each command (reset to an episode, or one step with an action) names the episode and step it
+    answers; only the observation that answers the last command is taken (``observation``, None
+    until it arrives): late, duplicated or foreign observations are dropped. Each command also
+    forgets the verdicts of earlier steps. ``on_observation`` and ``on_verdict`` are called with
+    each observation taken and each verdict received.
+    """
+
+    def __init__(self, node: Node, gate: MessageGate, verdict_timeout_s: float, on_observation=None, on_verdict=None):
+        self.node = node
+        self.gate = gate
+        self.action_pub = gate.publisher(topics.ACTION)
+        self.verdicts = VerdictWait(verdict_timeout_s)
+        self.episode = -1
+        """The episode of the last reset."""
+        self.expected: tuple[int, int] | None = None
+        """(episode, step) of the observation that answers the last command."""
+        self.observation: dict | None = None
+        self._on_observation = on_observation
+        self._on_verdict = on_verdict
+        gate.subscribe(topics.OBSERVATION, self._take_observation)
+        gate.subscribe(topics.VERDICT, self._take_verdict)
+
+    def connected(self) -> bool:
+        """Something listens to the commands (not necessarily a simulator)."""
+        return self.action_pub.get_subscription_count() > 0
+
+    def simulator_listening(self) -> bool:
+        """A listener to the commands *and* a publisher of observations: another listener on the
+        action topic alone is not a simulator, and a reset sent to it would be lost."""
+        return self.connected() and self.node.count_publishers(topics.OBSERVATION.name) > 0
+
+    def send_reset(self, episode: int, seed: int | None = None) -> None:
+        self.episode = episode
+        self._expect(episode, 0)
+        self.gate.publish(self.action_pub, topics.ACTION, {"command": "reset", "episode": episode, "step": 0, "seed": seed})
+
+    def send_step(self, action: int) -> None:
+        step = self.observation["step"]
+        self._expect(self.episode, step + 1)
+        self.gate.publish(self.action_pub, topics.ACTION,
+                          {"command": "step", "episode": self.episode, "step": step, "action": int(action)})
+
+    def _expect(self, episode: int, step: int) -> None:
+        self.expected = (episode, step)
+        self.observation = None
+        self.verdicts.clear()
+
+    def _take_observation(self, observation: dict) -> None:
+        if self.expected != (observation["episode"], observation["step"]):
+            return
+        self.observation = observation
+        if self._on_observation is not None:
+            self._on_observation(observation)
+
+    def _take_verdict(self, verdict: dict) -> None:
+        self.verdicts.add(verdict)
+        if self._on_verdict is not None:
+            self._on_verdict(verdict)
 
 
 class LockStepDriver(Node):
@@ -43,19 +149,17 @@ class LockStepDriver(Node):
             self, "response_timeout_s", 5.0, "how long to wait for the simulator's answer to a command before "
             "sending the current episode's reset again (a lost or overridden reset)", 600.0)
         self.gate = MessageGate(self)
-        self.action_pub = self.gate.publisher(topics.ACTION)
-        self.gate.subscribe(topics.OBSERVATION, self.on_observation)
+        self.client = LockStepClient(self, self.gate, self.verdict_wait_s, on_observation=self.on_observation,
+                                   on_verdict=self.on_verdict)
         self.gate.subscribe(topics.EPISODE, self.on_episode)
-        self.gate.subscribe(topics.VERDICT, self.on_verdict)
         self.episodes_done = 0
         self.outcomes: dict[str, int] = {}
         self.episode_log: list[dict] = []
-        self.verdicts: dict[str, dict] = {}
         self.finished = False
         self.verdicts_missed = 0
         """Crashes whose verdict did not arrive within ``verdict_wait_s`` (a judge down or overloaded)."""
-        self.awaiting_verdict: tuple[str, float] | None = None
-        """(collision id, monotonic time the episode ended) while the next reset waits for a verdict."""
+        self.awaiting_verdict: str | None = None
+        """The collision id whose verdict the next reset waits for."""
         self.episode = self.first_episode
         self.resets_resent = 0
         self._last_command_s: float | None = None
@@ -78,8 +182,7 @@ class LockStepDriver(Node):
         # Lock-step needs the simulator listening before the first reset, or it would be lost: a
         # subscriber to our actions *and* a publisher of observations (another listener on the
         # action topic alone is not a simulator). A reset lost anyway is sent again on time-out.
-        if (self._started or self.action_pub.get_subscription_count() == 0
-                or self.count_publishers(topics.OBSERVATION.name) == 0):
+        if self._started or not self.client.simulator_listening():
             return
         self._started = True
         self._start_timer.cancel()
@@ -89,7 +192,7 @@ class LockStepDriver(Node):
         if relabel:
             self.current_label = self.start_episode()
         self._last_command_s = time.monotonic()
-        self.gate.publish(self.action_pub, topics.ACTION, {"command": "reset", "episode": self.episode, "step": 0, "seed": None})
+        self.client.send_reset(self.episode)
 
     def _resend_when_unanswered(self) -> None:
         if (not self._started or self.finished or self.awaiting_verdict is not None or self._last_command_s is None
@@ -102,19 +205,16 @@ class LockStepDriver(Node):
         self._reset(relabel=False)
 
     def on_observation(self, observation: dict) -> None:
-        if self.finished or observation["episode"] != self.episode:
+        if self.finished:
             return
         self._last_command_s = None  # answered
         if observation["outcome"] is not None:
             return  # the episode message follows
         self._last_command_s = time.monotonic()
-        self.gate.publish(self.action_pub, topics.ACTION, {
-            "command": "step", "episode": self.episode, "step": observation["step"],
-            "action": int(self.choose_action(observation))})
+        self.client.send_step(self.choose_action(observation))
 
     def on_verdict(self, verdict: dict) -> None:
-        self.verdicts[verdict["collision_id"]] = verdict
-        if self.awaiting_verdict is not None and self.awaiting_verdict[0] == verdict["collision_id"]:
+        if self.awaiting_verdict is not None and self.awaiting_verdict == verdict["collision_id"]:
             self.awaiting_verdict = None
             self._next_episode()
 
@@ -125,17 +225,18 @@ class LockStepDriver(Node):
         self.outcomes[episode["outcome"]] = self.outcomes.get(episode["outcome"], 0) + 1
         self.episode_log.append(episode)
         collision_id = episode["collision_id"]
-        if (collision_id and collision_id not in self.verdicts and self.verdict_wait_s > 0
+        if (collision_id and not self.client.verdicts.arrived(collision_id) and self.verdict_wait_s > 0
                 and self.count_publishers(topics.VERDICT.name) > 0):
-            self.awaiting_verdict = (collision_id, time.monotonic())
+            self.awaiting_verdict = collision_id
+            self.client.verdicts.start(collision_id)
             return
         self._next_episode()
 
     def _give_up_waiting(self) -> None:
-        if self.awaiting_verdict is None or time.monotonic() - self.awaiting_verdict[1] < self.verdict_wait_s:
+        if self.awaiting_verdict is None or not self.client.verdicts.settled(self.awaiting_verdict):
             return
         self.verdicts_missed += 1
-        self.get_logger().warning(f"no verdict on {self.awaiting_verdict[0]} within {self.verdict_wait_s}s; going on "
+        self.get_logger().warning(f"no verdict on {self.awaiting_verdict} within {self.verdict_wait_s}s; going on "
                                   f"(missed so far: {self.verdicts_missed})")
         self.awaiting_verdict = None
         self._next_episode()
@@ -143,14 +244,13 @@ class LockStepDriver(Node):
     def _next_episode(self) -> None:
         episode = self.episode_log[-1]
         label = f" ({self.current_label})" if self.current_label else ""
-        verdict = self.verdicts.get(episode["collision_id"]) if episode["collision_id"] else None
+        verdict = self.client.verdicts.get(episode["collision_id"])
         episode["verdict"] = verdict
         judged = ""
         if verdict is not None:
             judged = (f"; judge: {verdict['liability_class']} (ratio {verdict['liability_ratio']})" if verdict["error"] is None
                       else f"; judge error: {verdict['error']}")
         self.get_logger().info(f"episode {episode['episode']}{label}: {episode['outcome']} after {episode['steps']} steps{judged}")
-        self.verdicts.clear()  # verdicts of earlier episodes (late or duplicated) are of no further use
         if self.episodes_wanted and self.episodes_done >= self.episodes_wanted:
             self.finished = True
             return

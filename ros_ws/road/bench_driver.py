@@ -8,8 +8,9 @@ from rclpy.node import Node
 from sensor_msgs.msg import Image
 
 from msgs_json import topics
+from road_policy_node.lockstep import LockStepClient
+from road_runtime.ros_support import MessageGate, stamp_key
 from road_sim_node.equivalence import action_sequence
-from road_runtime.ros_support import MessageGate, qos, stamp_key
 
 
 class BenchDriver(Node):
@@ -20,8 +21,7 @@ class BenchDriver(Node):
         super().__init__("road_bench_driver", context=context)
         self.seed, self.steps = seed, steps
         self.gate = MessageGate(self)
-        self.action_pub = self.gate.publisher(topics.ACTION)
-        self.gate.subscribe(topics.OBSERVATION, self.on_observation)
+        self.client = LockStepClient(self, self.gate, verdict_timeout_s=0.0, on_observation=self.on_observation)
         self.gate.subscribe(topics.COLLISION, self.on_collision)
         self.gate.subscribe(topics.BEV, self.on_frame)
         self.frames: set = set()
@@ -29,7 +29,6 @@ class BenchDriver(Node):
         self.pending: dict | None = None
         self.actions: list[int] = []
         self.sent = 0
-        self.episode = 0
         self.started_at = None
         self.finished_at = None
         self._timer = self.create_timer(0.05, self._start)
@@ -42,13 +41,10 @@ class BenchDriver(Node):
         return self.steps / (self.finished_at - self.started_at)
 
     def _start(self) -> None:
-        if self.action_pub.get_subscription_count() == 0:
+        if not self.client.connected():
             return
         self._timer.cancel()
-        self._send({"command": "reset", "episode": 0, "step": 0, "seed": None})
-
-    def _send(self, command: dict) -> None:
-        self.gate.publish(self.action_pub, topics.ACTION, command)
+        self.client.send_reset(0)
 
     def on_frame(self, msg: Image) -> None:
         self.frames.add(stamp_key(msg.header.stamp))
@@ -79,9 +75,7 @@ class BenchDriver(Node):
             self.finished_at = time.perf_counter()
             return
         if observation["outcome"] is not None:
-            self.episode += 1
-            self._send({"command": "reset", "episode": self.episode, "step": 0, "seed": None})
+            self.client.send_reset(self.client.episode + 1)
             return
-        self._send({"command": "step", "episode": self.episode, "step": observation["step"],
-                    "action": self.actions[self.sent]})
+        self.client.send_step(self.actions[self.sent])
         self.sent += 1

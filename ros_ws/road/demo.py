@@ -24,6 +24,7 @@ from msgs_json import topics
 from msgs_json.vocabulary import SCENARIOS
 from road.graph import load_graph, parse_graph
 from road.launch import GraphRunner
+from road_policy_node.lockstep import VerdictWait
 from road_runtime import atomic
 from road_runtime.ros_support import MessageGate, image_array, qos, stamp_key
 
@@ -72,15 +73,16 @@ class DemoMonitor(Node):
         self.gate = MessageGate(self)
         self.frames: deque = deque(maxlen=STRIP_FRAMES + 2)
         self.collisions: dict[str, dict] = {}
-        self.verdicts: dict[str, dict] = {}
+        self.verdicts = VerdictWait(verdict_wait_s)
         self.strip_frames: dict[str, list] = {}
-        self.waiting: list[tuple[float, dict]] = []
+        self.waiting: list[dict] = []
+        """Episodes not printed yet: each waits for its crash's verdict (up to ``verdict_wait_s``)."""
         self.episodes: list[dict] = []
         self.printed = 0
         self.gate.subscribe(topics.BEV, self.on_frame)
         self.gate.subscribe(topics.COLLISION, self.on_collision)
-        self.gate.subscribe(topics.VERDICT, lambda v: self.verdicts.__setitem__(v["collision_id"], v))
-        self.gate.subscribe(topics.EPISODE, lambda e: self.waiting.append((time.monotonic(), e)))
+        self.gate.subscribe(topics.VERDICT, self.verdicts.add)
+        self.gate.subscribe(topics.EPISODE, self.on_episode)
         self.create_timer(0.05, self.flush)
 
     def on_frame(self, msg: Image) -> None:
@@ -88,6 +90,11 @@ class DemoMonitor(Node):
         for collision_id, collision in self.collisions.items():
             if collision_id not in self.strip_frames:
                 self._keep_strip(collision)
+
+    def on_episode(self, episode: dict) -> None:
+        self.waiting.append(episode)
+        if episode["collision_id"]:
+            self.verdicts.start(episode["collision_id"])
 
     def on_collision(self, collision: dict) -> None:
         self.collisions[collision["collision_id"]] = collision
@@ -102,10 +109,10 @@ class DemoMonitor(Node):
 
     def flush(self) -> None:
         still = []
-        for since, episode in self.waiting:
+        for episode in self.waiting:
             collision_id = episode["collision_id"]
-            if collision_id and collision_id not in self.verdicts and time.monotonic() - since < self.verdict_wait_s:
-                still.append((since, episode))
+            if not self.verdicts.settled(collision_id):
+                still.append(episode)
                 continue
             self.episodes.append(episode)
             line = f"[{self.scenario}] episode {episode['episode']}: {episode['outcome']} after {episode['steps']} steps"
@@ -189,7 +196,7 @@ def run_demo(args) -> int:
             return 1
         result = EvaluationResult(scenario, driver)
         for episode in monitor.episodes:
-            result.record({"outcome": episode["outcome"], "verdict": monitor.verdicts.get(episode["collision_id"] or "")})
+            result.record({"outcome": episode["outcome"], "verdict": monitor.verdicts.get(episode["collision_id"])})
         rows.append(result)
         if strip_written is None:
             for collision_id, frames in monitor.strip_frames.items():

@@ -2,7 +2,8 @@
 
 Names are relative (no leading namespace), so a node started in namespace ``/car1`` publishes
 ``/car1/road/sim/bev``; several simulators can then feed one learner. QoS is a decision per topic:
-camera-like frames are best-effort with a short queue, events that must not be lost are reliable.
+every topic is reliable, the BEV frames with a short queue (the judge needs the exact frame a
+collision names, and Fast DDS drops large best-effort frames), events with a deep one.
 """
 
 from __future__ import annotations

@@ -98,7 +98,7 @@ class DatasetConfig:
     core: str = "auto"
     """Simulator core: stock | fast | auto (fast when road_sim_node.fast_core is installed)."""
     labeller: str = "kg"
-    """kg: the KG rule-based assignment (issue 3), the only labeller."""
+    """kg: the KG rule-based assignment, the only labeller."""
     lead_fraction: float = 0.0
     """Intersection: share of episodes drawn with a leader (SimConfig.ego_lead; ``road dataset
     generate`` uses INTERSECTION_LEAD_FRACTION); datasets made before leaders have none."""
@@ -178,7 +178,7 @@ def plan_episode(config: DatasetConfig, episode: int) -> EpisodePlan:
 
 # --- labellers -------------------------------------------------------------------------------
 class KgLabeller:
-    """The KG rule-based responsibility assignment (kg.judge, issue 3), in-memory (no graph server).
+    """The KG rule-based responsibility assignment (kg.judge), in-memory (no graph server).
 
     Its version joins the KG's own version string with a hash of the KG data files and of the code
     that reads facts and evaluates rules (kg/facts.py, conditions.py, inference.py), so labels made
@@ -193,7 +193,7 @@ class KgLabeller:
             from kg.model import DATA_DIR
         except ImportError as exc:
             raise DatasetError(
-                f"the KG labeller (kg.judge, issue 3) is not importable: {exc}") from exc
+                f"the KG labeller (kg.judge) is not importable: {exc}") from exc
         self._judge = kg_judge.in_memory_judge()
         self._undetermined = getattr(kg_judge, "VerdictUndetermined", ())
         digest = hashlib.sha256()

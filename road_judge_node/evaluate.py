@@ -24,7 +24,7 @@ from road_judge_node.train import manifest_path_of, metrics_of
 from road_runtime import atomic
 
 GOALS = {"accuracy": 0.95, "weighted_f1": 0.95, "shared_recall": 0.8}
-"""Issue 4's goal on held-out test sets of >= 500 collisions per scenario."""
+"""The judge's goal on held-out test sets of >= 500 collisions per scenario."""
 MIN_HELD_OUT = 500
 
 
@@ -152,7 +152,7 @@ def format_report(result: dict) -> str:
         lines += [f"| {fact} | {v['accuracy']:.3f} | {v['samples']} |" for fact, v in result["fact_accuracy"].items()]
     goal = result["goal"]
     failed = [k for k, ok in goal["checks"].items() if not ok]
-    lines += ["", f"Goal (issue 4): {'MET' if goal['met'] else 'NOT MET: ' + ', '.join(failed)}", ""]
+    lines += ["", f"Goal: {'MET' if goal['met'] else 'NOT MET: ' + ', '.join(failed)}", ""]
     return "\n".join(lines)
 
 

@@ -147,9 +147,9 @@ def register(subparsers) -> None:
                                        description="Trains the ROAD and the baseline reward for --seeds seeds each "
                                                    "(--parallel processes at a time, resumable) on a fixed pool of training "
                                                    "scenarios, in rounds until each run's success rate has settled (it moved "
-                                                   "by at most 2 points over the last 20%% of training) or --max-steps; "
+                                                   "by at most 2 points over the last 20% of training) or --max-steps; "
                                                    "evaluates every policy on seeds outside the pool, and writes "
-                                                   "OUT/table.md, OUT/table.csv (mean and 95%% interval over seeds, Welch's "
+                                                   "OUT/table.md, OUT/table.csv (mean and 95% interval over seeds, Welch's "
                                                    "p per column) and OUT/convergence.png. Defaults are the paper's Table 3.")
     from road.experiment import ExperimentConfig
 

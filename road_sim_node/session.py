@@ -12,22 +12,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from msgs_json.vocabulary import CORES, INTERSECTION_ARMS, ROUNDABOUT_EXITS, ROUTE_TURNS, SCENARIOS
 from road_sim_node import geometry
 from road_sim_node.bev import BevRenderer, road_canvas
 from road_sim_node.envs import ENV_CLASSES
 
-SCENARIOS = tuple(ENV_CLASSES)
-CORES = ("stock", "fast")
-OUTCOMES = ("crash", "arrival", "timeout", "off_road", "off_route")
-"""How an episode ends (road/observation and road/episode ``outcome``). Leaving the road or the
-planned route ends the episode (the paper's early termination), once, on the step it happens."""
-LABEL_PRESERVING_QUARTER_TURNS = {"intersection": (0, 2), "roundabout": (0, 1, 2, 3)}
-"""Rotations of a north-up BEV frame about its centre (in quarter turns) that map the scenario's map
-onto itself *and* keep every right-of-way relation. Both maps are drawn point-symmetric about the
-junction centre; the roundabout has no favoured arm, so every quarter turn is a valid crash frame
-with the same liability. At the intersection the east-west road has priority and the north-south
-arms give way, so only the half turn keeps the label (a quarter turn would swap the priority road).
-Traffic stays right-hand under any rotation. The judge's training augments with these turns."""
 
 
 @dataclass
@@ -70,9 +59,9 @@ class SimConfig:
     def validate(self) -> None:
         checks = [
             (self.scenario in SCENARIOS, "scenario", f"one of {SCENARIOS}"),
-            (self.ego_origin in geometry.INTERSECTION_ARMS, "ego_origin", f"one of {geometry.INTERSECTION_ARMS}"),
-            (self.ego_turn in ("left", "straight", "right", "random"), "ego_turn", "left, straight, right or random"),
-            (self.ego_exit in ("east", "north", "west"), "ego_exit", "east, north or west"),
+            (self.ego_origin in INTERSECTION_ARMS, "ego_origin", f"one of {INTERSECTION_ARMS}"),
+            (self.ego_turn in (*ROUTE_TURNS, "random"), "ego_turn", f"{', '.join(ROUTE_TURNS)} or random"),
+            (self.ego_exit in ROUNDABOUT_EXITS, "ego_exit", f"{', '.join(ROUNDABOUT_EXITS[:-1])} or {ROUNDABOUT_EXITS[-1]}"),
             (isinstance(self.ego_lead, bool), "ego_lead", "true or false"),
             (not self.ego_lead or self.scenario == "intersection", "ego_lead", "false outside the intersection"),
             (0.0 < self.density <= 3.0, "density", "in (0, 3]"),

@@ -6,13 +6,14 @@ import json
 import pytest
 from stable_baselines3 import PPO
 
+from road.evaluate import evaluate
 from road.graph import parse_graph
 from road.launch import GraphRunner
-from road_policy_node.evaluate import evaluate
+from road.training_graph import open_graph_env
 from road_policy_node.graph_env import scenario_spaces
 from road_policy_node.policy_io import save_policy
 from road_policy_node.train import TrainConfig, checkpoint_timesteps, train
-from road_sim_node.session import OUTCOMES
+from msgs_json.vocabulary import OUTCOMES
 
 
 @pytest.fixture(scope="module")
@@ -66,10 +67,10 @@ def test_training_resumes_from_its_checkpoint_without_duplicating_episodes(tmp_p
     config = TrainConfig(scenario="roundabout", total_steps=128, n_steps=64, batch_size=32, n_epochs=1, sims=1,
                          checkpoint_every=64, net_arch=[16], backend="rules", kg_uri="memory", core="fast")
     out = tmp_path / "run"
-    train(config, out)
+    train(config, out, open_graph_env)
     assert checkpoint_timesteps(out / "checkpoint.zip") == 128
     config.total_steps = 256
-    train(config, out)
+    train(config, out, open_graph_env)
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["timesteps"] == 256 and manifest["sha256"]
     with (out / "episodes.csv").open() as handle:
@@ -78,11 +79,11 @@ def test_training_resumes_from_its_checkpoint_without_duplicating_episodes(tmp_p
     assert len(keys) == len(set(keys)), "an episode was logged twice across the resume"
     assert all(r["outcome"] in OUTCOMES for r in rows)
     with pytest.raises(ValueError, match="different configuration"):
-        train(TrainConfig(**{**config.__dict__, "reward": "baseline"}), out)
+        train(TrainConfig(**{**config.__dict__, "reward": "baseline"}), out, open_graph_env)
 
 
 def test_welch_test_matches_the_t_distribution():
-    from road_policy_node.experiment import _regularized_beta, welch_test
+    from road.experiment import _regularized_beta, welch_test
 
     # t = 2.228139 is the two-sided 5 % quantile at 10 degrees of freedom (and 2.570582 at 5).
     for t, df in ((2.228139, 10), (2.570582, 5)):
@@ -112,7 +113,7 @@ def test_convergence_compares_the_halves_of_the_last_fifth(tmp_path):
 
 
 def test_experiment_trains_in_rounds_evaluates_and_tabulates(tmp_path):
-    from road_policy_node.experiment import ExperimentConfig, run_experiment
+    from road.experiment import ExperimentConfig, run_experiment
 
     config = ExperimentConfig(scenario="roundabout", seeds=1, steps=64, max_steps=128, step_increment=64,
                               episodes=2, parallel=2, sims=1, core="fast", backend="rules", n_steps=64,
@@ -133,7 +134,7 @@ def test_experiment_trains_in_rounds_evaluates_and_tabulates(tmp_path):
         assert json.loads((run / "validation.json").read_text())["episodes"] == 1  # half the evaluation's
     text = table.read_text()
     assert "Welch p" in text and "converged" in text and (tmp_path / "convergence.png").stat().st_size > 0
-    from road_policy_node.experiment import ship
+    from road.experiment import ship
 
     models = tmp_path / "models"
     models.mkdir()
@@ -148,8 +149,8 @@ def test_the_driver_recovers_from_a_foreign_reset_and_a_listener_that_is_not_the
     from std_msgs.msg import String
 
     from msgs_json import codec, topics
-    from road.executor import make_executor
-    from road.ros_support import qos
+    from road_runtime.executor import make_executor
+    from road_runtime.ros_support import qos
     from road_policy_node.driver_node import DriverNode
     from road_sim_node.node import SimNode
     from ros_helpers import spin_until
@@ -273,7 +274,7 @@ def test_a_run_directory_takes_one_trainer(tmp_path):
     held = _lock_run_directory(tmp_path)
     try:
         with pytest.raises(ValueError, match="another trainer is using"):
-            train(TrainConfig(scenario="roundabout", total_steps=64, n_steps=64, sims=1, kg_uri="memory"), tmp_path)
+            train(TrainConfig(scenario="roundabout", total_steps=64, n_steps=64, sims=1, kg_uri="memory"), tmp_path, open_graph_env)
     finally:
         held.close()
     _lock_run_directory(tmp_path).close()  # free again once the holder is gone

@@ -14,7 +14,7 @@ import subprocess
 import sys
 import time
 
-
+from msgs_json.vocabulary import SCENARIOS
 from road_sim_node.equivalence import action_sequence, speed
 from road_sim_node.session import SimConfig, SimSession
 
@@ -42,11 +42,11 @@ def measure_graph(config: SimConfig, steps: int, timeout_s: float = 600) -> floa
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
-    from road.executor import make_executor
+    from road.bench_driver import BenchDriver
     from road.graph import NodeSpec
     from road.launch import start_node_process
-
-    from road.bench_driver import BenchDriver
+    from road_runtime.executor import make_executor
+    from road_runtime.processes import stop_children
 
     params = {"scenario": config.scenario, "seed": config.seed, "core": config.core, "run_id": "bench"}
     sim = start_node_process(NodeSpec("sim", "road_bench_sim", "", params), stdout=subprocess.DEVNULL,
@@ -69,15 +69,11 @@ def measure_graph(config: SimConfig, steps: int, timeout_s: float = 600) -> floa
         executor.shutdown()
         driver.destroy_node()
         rclpy.try_shutdown(context=context)
-        sim.terminate()
-        try:
-            sim.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            sim.kill()
+        stop_children([sim], grace_s=10)
 
 
 def bench_sim(args) -> int:
-    scenarios = ["intersection", "roundabout"] if args.scenario == "both" else [args.scenario]
+    scenarios = list(SCENARIOS) if args.scenario == "both" else [args.scenario]
     rows = []
     for scenario in scenarios:
         config = SimConfig(scenario=scenario, seed=args.seed, core=args.core)

@@ -18,7 +18,8 @@ import numpy as np
 from rclpy.node import Node
 
 from msgs_json import topics
-from road.ros_support import MessageGate
+from msgs_json.vocabulary import SCENARIOS
+from road_runtime.ros_support import MessageGate
 
 
 def percentiles(values_ms: list[float]) -> str:
@@ -28,7 +29,7 @@ def percentiles(values_ms: list[float]) -> str:
 
 
 def collision_frames(scenario: str, count: int, seed: int) -> list[np.ndarray]:
-    from road_policy_node.scripted import ScriptedDriver
+    from road_sim_node.scripted import ScriptedDriver
     from road_sim_node.session import SimConfig, SimSession
 
     session = SimSession(SimConfig(scenario=scenario, seed=seed, density=1.5))
@@ -97,6 +98,7 @@ class VerdictTimer(Node):
 def bench_end_to_end(scenario: str, count: int, seed: int, backend: str) -> VerdictTimer:
     from road.graph import NodeSpec, parse_graph
     from road.launch import GraphRunner, freeze_startup_heap, start_node_process
+    from road_runtime.processes import stop_children
 
     children = [
         start_node_process(NodeSpec("sim", "road_sim", "", {"scenario": scenario, "seed": seed, "density": 1.5}),
@@ -117,17 +119,11 @@ def bench_end_to_end(scenario: str, count: int, seed: int, backend: str) -> Verd
             raise RuntimeError(f"end-to-end bench stopped early ({reason}); {len(timer.latencies_ms)} verdicts. {judge_err}")
         return timer
     finally:
-        for child in children:
-            child.terminate()
-        for child in children:
-            try:
-                child.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                child.kill()
+        stop_children(children, grace_s=10)
 
 
 def bench_judge(args) -> int:
-    scenarios = ["intersection", "roundabout"] if args.scenario == "both" else [args.scenario]
+    scenarios = list(SCENARIOS) if args.scenario == "both" else [args.scenario]
     for scenario in scenarios:
         print(f"[bench judge] {scenario}: ViT on {args.collisions} collision frames ...", file=sys.stderr, flush=True)
         frames = collision_frames(scenario, args.collisions, args.seed)

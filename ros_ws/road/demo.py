@@ -9,6 +9,7 @@ the command that makes them; ``--driver`` replaces the policy by a scripted driv
 
 from __future__ import annotations
 
+import json
 import sys
 import time
 from collections import deque
@@ -20,9 +21,12 @@ from rclpy.node import Node
 from sensor_msgs.msg import Image
 
 from msgs_json import topics
+from msgs_json.vocabulary import SCENARIOS
 from road.graph import load_graph, parse_graph
 from road.launch import GraphRunner
-from road.ros_support import MessageGate, image_array, qos, stamp_key
+from road_policy_node.lockstep import VerdictWait
+from road_runtime import atomic
+from road_runtime.ros_support import MessageGate, image_array, qos, stamp_key
 
 REPO = Path(__file__).resolve().parents[2]
 MODELS = REPO / "ros_ws" / "models"
@@ -69,15 +73,16 @@ class DemoMonitor(Node):
         self.gate = MessageGate(self)
         self.frames: deque = deque(maxlen=STRIP_FRAMES + 2)
         self.collisions: dict[str, dict] = {}
-        self.verdicts: dict[str, dict] = {}
+        self.verdicts = VerdictWait(verdict_wait_s)
         self.strip_frames: dict[str, list] = {}
-        self.waiting: list[tuple[float, dict]] = []
+        self.waiting: list[dict] = []
+        """Episodes not printed yet: each waits for its crash's verdict (up to ``verdict_wait_s``)."""
         self.episodes: list[dict] = []
         self.printed = 0
         self.gate.subscribe(topics.BEV, self.on_frame)
         self.gate.subscribe(topics.COLLISION, self.on_collision)
-        self.gate.subscribe(topics.VERDICT, lambda v: self.verdicts.__setitem__(v["collision_id"], v))
-        self.gate.subscribe(topics.EPISODE, lambda e: self.waiting.append((time.monotonic(), e)))
+        self.gate.subscribe(topics.VERDICT, self.verdicts.add)
+        self.gate.subscribe(topics.EPISODE, self.on_episode)
         self.create_timer(0.05, self.flush)
 
     def on_frame(self, msg: Image) -> None:
@@ -85,6 +90,11 @@ class DemoMonitor(Node):
         for collision_id, collision in self.collisions.items():
             if collision_id not in self.strip_frames:
                 self._keep_strip(collision)
+
+    def on_episode(self, episode: dict) -> None:
+        self.waiting.append(episode)
+        if episode["collision_id"]:
+            self.verdicts.start(episode["collision_id"])
 
     def on_collision(self, collision: dict) -> None:
         self.collisions[collision["collision_id"]] = collision
@@ -99,10 +109,10 @@ class DemoMonitor(Node):
 
     def flush(self) -> None:
         still = []
-        for since, episode in self.waiting:
+        for episode in self.waiting:
             collision_id = episode["collision_id"]
-            if collision_id and collision_id not in self.verdicts and time.monotonic() - since < self.verdict_wait_s:
-                still.append((since, episode))
+            if not self.verdicts.settled(collision_id):
+                still.append(episode)
                 continue
             self.episodes.append(episode)
             line = f"[{self.scenario}] episode {episode['episode']}: {episode['outcome']} after {episode['steps']} steps"
@@ -137,9 +147,7 @@ def draw_strip(frames: list[np.ndarray], collision: dict, verdict: dict | None, 
     for row, text in enumerate(wrapped):
         cv2.putText(panel, text, (8, 20 + 18 * row), cv2.FONT_HERSHEY_SIMPLEX, 0.45, (235, 235, 235), 1, cv2.LINE_AA)
     image = np.vstack([strip, panel])
-    path.parent.mkdir(parents=True, exist_ok=True)
-    cv2.imwrite(str(path), image)
-    return path
+    return atomic.write_image(path, image)
 
 
 def demo_specs(scenario: str, args) -> tuple[list, str]:
@@ -152,7 +160,7 @@ def demo_specs(scenario: str, args) -> tuple[list, str]:
                   f"using {instead} instead", file=sys.stderr)
     vit = judge_model.is_file()
     judge = {"kind": "judge", "name": "road_judge", "parameters": {
-        "backend": "vit" if vit else "rules", "scenarios": [scenario], "explain_with_rules": vit}}
+        "backend": "vit" if vit else "rules", "scenarios": [scenario], "explain_with_rules": vit, "kg_uri": args.kg_uri}}
     sim = {"kind": "sim", "name": "road_sim", "parameters": {"scenario": scenario, "seed": args.seed}}
     if args.driver or not policy.is_file():
         behaviour = args.driver or "mixed"
@@ -161,14 +169,15 @@ def demo_specs(scenario: str, args) -> tuple[list, str]:
         return parse_graph({"nodes": [sim, judge, driver]}, "demo"), f"scripted {behaviour} driver"
     overrides = [f"road_sim.scenario={scenario}", f"road_sim.seed={args.seed}", f"road_policy.episodes={args.episodes}",
                  f"road_policy.policy={policy}", f"road_judge.scenarios=[{scenario}]",
-                 f"road_judge.backend={judge['parameters']['backend']}", f"road_judge.explain_with_rules={str(vit).lower()}"]
+                 f"road_judge.backend={judge['parameters']['backend']}", f"road_judge.explain_with_rules={str(vit).lower()}",
+                 f"road_judge.kg_uri={json.dumps(args.kg_uri)}"]  # JSON is YAML: any text stays a string
     return load_graph(DEMO_GRAPH, overrides), f"policy {policy.relative_to(REPO)}"
 
 
 def run_demo(args) -> int:
-    from road_policy_node.evaluate import TABLE_HEADER, EvaluationResult, table_row
+    from road.evaluate import TABLE_HEADER, EvaluationResult, table_row
 
-    scenarios = ["intersection", "roundabout"] if args.scenario == "both" else [args.scenario]
+    scenarios = list(SCENARIOS) if args.scenario == "both" else [args.scenario]
     out = Path(args.out)
     rows, strip_written = [], None
     for scenario in scenarios:
@@ -187,7 +196,7 @@ def run_demo(args) -> int:
             return 1
         result = EvaluationResult(scenario, driver)
         for episode in monitor.episodes:
-            result.record({"outcome": episode["outcome"], "verdict": monitor.verdicts.get(episode["collision_id"] or "")})
+            result.record({"outcome": episode["outcome"], "verdict": monitor.verdicts.get(episode["collision_id"])})
         rows.append(result)
         if strip_written is None:
             for collision_id, frames in monitor.strip_frames.items():

@@ -21,6 +21,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from road_policy_node.reward import REWARD_MODES
+
 COLUMNS = ("CR", "TO", "SU", "OR", "PR", "SH", "SE")
 # Two-sided 95% Student t quantiles by degrees of freedom.
 T_95 = {1: 12.706, 2: 4.303, 3: 3.182, 4: 2.776, 5: 2.571, 6: 2.447, 7: 2.365, 8: 2.306, 9: 2.262, 10: 2.228}
@@ -38,33 +40,35 @@ def mean_interval(values: list[float]) -> tuple[float, float]:
 
 def _run_parallel(commands: list[tuple[str, list[str], Path]], parallel: int) -> None:
     """Run (label, argv, log) commands, ``parallel`` at a time, each in its own ROS domain."""
+    from road_runtime.processes import start_child, stop_children
+
     pending = list(commands)
     running: list[tuple[str, subprocess.Popen, Path]] = []
     failures = []
     domain = 150 + os.getpid() % 50
-    while pending or running:
-        while pending and len(running) < parallel:
-            label, argv, log = pending.pop(0)
-            domain += 1
-            env = {**os.environ, "ROS_DOMAIN_ID": str(domain % 230), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
-            log.parent.mkdir(parents=True, exist_ok=True)
-            handle = log.open("a")
-            print(f"[experiment] start {label} (log {log})", file=sys.stderr, flush=True)
-            from road.launch import die_with_parent
-
-            # Tied to the experiment: a killed experiment takes its trainers along (each trainer
-            # takes its simulators), so a rerun never finds a second trainer on a run directory.
-            running.append((label, subprocess.Popen(argv, env=env, stdout=handle, stderr=subprocess.STDOUT,
-                                                    preexec_fn=die_with_parent), log))
-        time.sleep(1.0)
-        for item in list(running):
-            label, proc, log = item
-            if proc.poll() is not None:
-                running.remove(item)
-                status = "done" if proc.returncode == 0 else f"FAILED ({proc.returncode})"
-                print(f"[experiment] {status} {label}", file=sys.stderr, flush=True)
-                if proc.returncode:
-                    failures.append(f"{label}: see {log}")
+    try:
+        while pending or running:
+            while pending and len(running) < parallel:
+                label, argv, log = pending.pop(0)
+                domain += 1
+                env = {**os.environ, "ROS_DOMAIN_ID": str(domain % 230), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST"}
+                log.parent.mkdir(parents=True, exist_ok=True)
+                print(f"[experiment] start {label} (log {log})", file=sys.stderr, flush=True)
+                # Tied to the experiment: a killed experiment takes its trainers along (each trainer
+                # takes its simulators), so a rerun never finds a second trainer on a run directory.
+                with log.open("a") as handle:
+                    running.append((label, start_child(argv, env=env, stdout=handle, stderr=subprocess.STDOUT), log))
+            time.sleep(1.0)
+            for item in list(running):
+                label, proc, log = item
+                if proc.poll() is not None:
+                    running.remove(item)
+                    status = "done" if proc.returncode == 0 else f"FAILED ({proc.returncode})"
+                    print(f"[experiment] {status} {label}", file=sys.stderr, flush=True)
+                    if proc.returncode:
+                        failures.append(f"{label}: see {log}")
+    finally:  # interrupted (Ctrl-C, an error here): the trainers stop with the experiment
+        stop_children((proc for _, proc, _ in running), grace_s=10)
     if failures:
         raise RuntimeError("some runs failed:\n  " + "\n  ".join(failures))
 
@@ -143,10 +147,10 @@ def train_to_convergence(config: ExperimentConfig, out: Path) -> dict:
     starts from what the run directories hold. Returns each run's convergence record (also written
     to ``<run>/convergence.json``).
     """
-    from road import atomic
+    from road_runtime import atomic
     from road_policy_node.curves import convergence
 
-    runs = [(reward, seed) for seed in range(config.seeds) for reward in ("road", "baseline")]
+    runs = [(reward, seed) for seed in range(config.seeds) for reward in REWARD_MODES]
     target = {run: max(config.steps, _trained_steps(out / "runs" / f"{run[0]}_s{run[1]}")) for run in runs}
     records = {}
     while True:
@@ -217,14 +221,14 @@ def best_seed(out: Path, reward: str) -> int:
 def ship(scenario: str, out: Path, models: Path, command: str) -> list[Path]:
     """Copy each reward's best policy by validation, the table, CSV and plot of an experiment into
     ``models`` with manifests (how made, which seed and why, sha256, validation and evaluation)."""
-    from road import atomic
+    from road_runtime import atomic
 
     written = []
-    for reward in ("road", "baseline"):
+    for reward in REWARD_MODES:
         seed = best_seed(out, reward)
         run = out / "runs" / f"{reward}_s{seed}"
         target = models / f"policy_{scenario}_{reward}.pt"
-        atomic.write_bytes(target, (run / "policy.pt").read_bytes())
+        atomic.copy_file(run / "policy.pt", target)
         manifest = json.loads((run / "manifest.json").read_text())
         atomic.write_json(target.with_suffix(".json"), {
             "file": target.name, "sha256": atomic.sha256(target), "size_bytes": target.stat().st_size,
@@ -237,7 +241,7 @@ def ship(scenario: str, out: Path, models: Path, command: str) -> list[Path]:
     results = models / f"experiment_{scenario}"
     results.mkdir(parents=True, exist_ok=True)
     for name in ("table.md", "table.csv", "convergence.png"):
-        atomic.write_bytes(results / name, (out / name).read_bytes())
+        atomic.copy_file(out / name, results / name)
         written.append(results / name)
     atomic.write_bytes(results / "COMMAND", (command + "\n").encode())
     written.append(results / "COMMAND")
@@ -288,10 +292,10 @@ def welch_test(a: list[float], b: list[float]) -> tuple[float, float, float]:
 def write_table(config: ExperimentConfig, out: Path, records: dict) -> Path:
     """table.md / table.csv: per reward mean and 95 % interval over seeds of Table 6's columns,
     the training steps each reached (and how many converged), and Welch's p per column."""
-    from road import atomic
+    from road_runtime import atomic
 
     rows, per_seed = [], {}
-    for reward in ("road", "baseline"):
+    for reward in REWARD_MODES:
         seeds = [seed for r, seed in records if r == reward]
         results = [json.loads((out / "runs" / f"{reward}_s{seed}" / "evaluation.json").read_text()) for seed in seeds]
         per_seed[reward] = {column: [r["rates"][column] for r in results] for column in COLUMNS}
@@ -342,7 +346,8 @@ def plot_convergence(scenario: str, out: Path, seeds: int, window: int = 50) -> 
     import matplotlib.pyplot as plt
     import numpy as np
 
-    from road_policy_node.curves import read_curve, save_figure
+    from road_policy_node.curves import read_curve
+    from road_runtime import atomic
 
     figure, axis = plt.subplots(figsize=(7, 4))
     for reward, colour in (("road", "tab:green"), ("baseline", "tab:grey")):
@@ -363,6 +368,6 @@ def plot_convergence(scenario: str, out: Path, seeds: int, window: int = 50) -> 
     axis.grid(alpha=0.3)
     axis.legend()
     figure.tight_layout()
-    path = save_figure(figure, out / "convergence.png")
+    path = atomic.write_figure(figure, out / "convergence.png", dpi=110)
     plt.close(figure)
     return path

@@ -12,9 +12,8 @@ import sys
 from contextlib import ExitStack
 from dataclasses import dataclass, field
 
-from road_policy_node.scripted import DRIVERS, ScriptedDriver
-from road_sim_node.session import OUTCOMES
-CLASSES = ("primary", "shared", "secondary")
+from road_sim_node.scripted import DRIVERS, ScriptedDriver
+from msgs_json.vocabulary import LIABILITY_CLASSES, OUTCOMES
 
 
 @dataclass
@@ -23,7 +22,7 @@ class EvaluationResult:
     policy: str
     episodes: int = 0
     outcomes: dict = field(default_factory=lambda: {o: 0 for o in OUTCOMES})
-    liability: dict = field(default_factory=lambda: {c: 0 for c in CLASSES})
+    liability: dict = field(default_factory=lambda: {c: 0 for c in LIABILITY_CLASSES})
     unjudged_crashes: int = 0
     judge_backend: str = ""
     policy_timesteps: int | None = None
@@ -44,7 +43,7 @@ class EvaluationResult:
         self.outcomes[info["outcome"]] += 1
         if info["outcome"] == "crash":
             verdict = info.get("verdict") or {}
-            if verdict.get("liability_class") in CLASSES:
+            if verdict.get("liability_class") in LIABILITY_CLASSES:
                 self.liability[verdict["liability_class"]] += 1
             else:
                 self.unjudged_crashes += 1
@@ -98,7 +97,8 @@ def evaluate(policy: str, scenario: str, episodes: int, seed: int = 1000, sims: 
     """Run ``episodes`` episodes (split over ``sims`` simulators) and count outcomes and verdicts."""
     from tqdm import tqdm
 
-    from road_policy_node.train import SimulatorProcesses, TrainConfig, build_graph_env
+    from road.training_graph import SimulatorProcesses, build_graph_env
+    from road_policy_node.train import TrainConfig
 
     if episodes < 1 or sims < 1:
         raise ValueError(f"episodes={episodes} and sims={sims} are invalid: expected both >= 1")

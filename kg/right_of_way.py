@@ -15,7 +15,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from kg.facts import ARMS, INTERSECTION_PRIORITY_ARMS
+from kg.facts import INTERSECTION_PRIORITY_ARMS
+from msgs_json.vocabulary import INTERSECTION_ARMS
 
 
 @dataclass(frozen=True)
@@ -27,7 +28,7 @@ class RightOfWay:
 
 
 def _opposite(origin_a: str, origin_b: str) -> bool:
-    return (ARMS.index(origin_a) - ARMS.index(origin_b)) % 4 == 2
+    return (INTERSECTION_ARMS.index(origin_a) - INTERSECTION_ARMS.index(origin_b)) % 4 == 2
 
 
 def intersection(origin_a: str, turn_a: str, origin_b: str, turn_b: str) -> RightOfWay:

@@ -343,7 +343,7 @@ def key_frame_strip(policies: dict, scenario: str, seed: int, core: str = "fast"
 def write_png(image: np.ndarray, path) -> None:
     import cv2
 
-    from road import atomic
+    from road_runtime import atomic
 
     ok, encoded = cv2.imencode(".png", cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
     if not ok:
@@ -388,7 +388,7 @@ def plot(scenario: str, summaries: dict, results: dict, path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from road_policy_node.curves import save_figure
+    from road_runtime import atomic
 
     figure, (rates_axis, time_axis) = plt.subplots(1, 2, figsize=(10, 3.8))
     labels = list(summaries)
@@ -419,7 +419,8 @@ def plot(scenario: str, summaries: dict, results: dict, path) -> None:
     time_axis.legend()
     figure.suptitle(f"{scenario}: behaviour where the law says who goes first")
     figure.tight_layout()
-    save_figure(figure, path)
+    atomic.write_figure(figure, path, dpi=110)
+    plt.close(figure)
 
 
 def write_report(policies: dict, scenario: str, episodes: int, seed: int, out, core: str = "fast",
@@ -427,7 +428,7 @@ def write_report(policies: dict, scenario: str, episodes: int, seed: int, out, c
     """Measure, then write ``behaviour_<scenario>.{json,md,png}`` and a key-frame strip into ``out``."""
     from pathlib import Path
 
-    from road import atomic
+    from road_runtime import atomic
 
     if episodes < 1:
         raise ValueError(f"episodes={episodes} is invalid: expected >= 1")

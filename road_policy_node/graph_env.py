@@ -21,7 +21,7 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 from msgs_json import topics
-from road.ros_support import MessageGate
+from road.ros_support import MessageGate, expected_node
 from road_policy_node.reward import RewardConfig, reward_terms
 from road_sim_node.session import SimConfig, make_env
 
@@ -61,7 +61,7 @@ class SimLink:
     render_mode = None  # SB3's VecEnv asks every sub-environment; frames go to the judge, not to a screen
 
     def __init__(self, context, namespace: str, reward: RewardConfig, verdict_timeout_s: float, fallback: str,
-                 rule_judge=None, name: str = "road_policy"):
+                 rule_judge=None, name: str = "road_policy", judge: str = "road_judge"):
         import rclpy
 
         if fallback not in FALLBACKS:
@@ -75,7 +75,9 @@ class SimLink:
         self.gate = MessageGate(self.node)
         self.action_pub = self.gate.publisher(topics.ACTION)
         self.gate.subscribe(topics.OBSERVATION, self._on_observation)
-        self.gate.subscribe(topics.VERDICT, self._on_verdict)
+        # Verdicts count only from the judge of this namespace; any other node's are rejected and counted.
+        self.judge_node = expected_node(self.node, judge, "judge")
+        self.gate.subscribe(topics.VERDICT, self._on_verdict, only_from=self.judge_node)
         self.gate.subscribe(topics.COLLISION, self._on_collision)
         self.episode = -1
         self.expected: tuple[int, int] | None = None

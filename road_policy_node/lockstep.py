@@ -8,7 +8,7 @@ from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
 from msgs_json import topics
-from road.ros_support import MessageGate, declare_seconds
+from road.ros_support import MessageGate, declare_seconds, expected_node
 
 
 class LockStepDriver(Node):
@@ -25,6 +25,10 @@ class LockStepDriver(Node):
     node subscribed to the action topic first, or a foreign reset moved the simulator to another
     episode, so every step of ours is stale), the driver sends its episode's reset again. The
     interrupted episode is not counted.
+
+    Verdicts count only from the judge node the driver expects (parameter ``judge``, a node name
+    relative to the driver's namespace or absolute); a verdict from any other node is rejected
+    and counted, never used.
     """
 
     def __init__(self, node_name: str, **kwargs):
@@ -42,11 +46,15 @@ class LockStepDriver(Node):
         self.response_timeout_s = declare_seconds(
             self, "response_timeout_s", 5.0, "how long to wait for the simulator's answer to a command before "
             "sending the current episode's reset again (a lost or overridden reset)", 600.0)
+        judge = self.declare_parameter("judge", "road_judge", ParameterDescriptor(
+            description="the judge node whose verdicts count (relative to this node's namespace, or absolute); "
+                        "verdicts of other nodes are rejected", read_only=True)).value
+        self.judge_node = expected_node(self, judge, "judge")
         self.gate = MessageGate(self)
         self.action_pub = self.gate.publisher(topics.ACTION)
         self.gate.subscribe(topics.OBSERVATION, self.on_observation)
         self.gate.subscribe(topics.EPISODE, self.on_episode)
-        self.gate.subscribe(topics.VERDICT, self.on_verdict)
+        self.gate.subscribe(topics.VERDICT, self.on_verdict, only_from=self.judge_node)
         self.episodes_done = 0
         self.outcomes: dict[str, int] = {}
         self.episode_log: list[dict] = []

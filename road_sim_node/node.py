@@ -5,6 +5,12 @@ step (or resets it) and publishes, in this order, the BEV frame, the collision e
 crashed), the observation, and the episode end. A command naming a stale step, an episode that is
 over, or an action outside the action space is rejected with a logged reason and counted; it is
 never applied.
+
+A simulator serves one driver: the node whose reset it took first. Commands of any other node are
+rejected as foreign while that driver is in the graph, so a stray reset cannot take over the
+episode it drives; once the driver has left (its publisher is gone, e.g. a trainer restarted), the
+next reset of any node is taken and its node served. Identity is the publisher's GID, read with
+every message (``road.publisher_identity``), not a name a payload could claim.
 """
 
 from __future__ import annotations
@@ -15,6 +21,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.node import Node
 
 from msgs_json import topics
+from road.publisher_identity import PublisherDirectory, Sender
 from road.ros_support import MessageGate, image_message
 from road_sim_node.session import SimConfig, SimSession
 
@@ -44,6 +51,10 @@ def _field_docs() -> dict:
     return docs
 
 
+def _name(sender: Sender) -> str:
+    return sender.node or f"an unnamed publisher ({sender.gid.hex()})"
+
+
 class SimNode(Node):
     def __init__(self, node_name: str = "road_sim", **kwargs):
         super().__init__(node_name, **kwargs)
@@ -70,14 +81,19 @@ class SimNode(Node):
         self.observation_pub = self.gate.publisher(topics.OBSERVATION)
         self.collision_pub = self.gate.publisher(topics.COLLISION)
         self.episode_pub = self.gate.publisher(topics.EPISODE)
-        self.gate.subscribe(topics.ACTION, self.on_action)
+        self.action_subscription = self.gate.subscribe(topics.ACTION, self.on_action, with_sender=True)
+        self.action_senders = PublisherDirectory(self, self.resolve_topic_name(topics.ACTION.name))
+        self.served: Sender | None = None
+        """The driver this simulator serves (the sender of the first reset it took)."""
         self.steps_applied = 0
         self.get_logger().info(
             f"{config.scenario} simulator ready (seed {config.seed}, core {config.core}, "
             f"{config.image_size}px BEV); waiting for a reset on {self.resolve_topic_name(topics.ACTION.name)}"
         )
 
-    def on_action(self, command: dict) -> None:
+    def on_action(self, command: dict, sender: Sender) -> None:
+        if not self._serves(command, sender):
+            return
         session = self.session
         if command["command"] == "reset":
             self._run(lambda: session.reset(command["episode"], command.get("seed")))
@@ -96,6 +112,22 @@ class SimNode(Node):
         else:
             self.steps_applied += 1
             self._run(lambda: session.step(action))
+
+    def _serves(self, command: dict, sender: Sender) -> bool:
+        """Whether ``sender`` is the driver served (or may become it, with a reset)."""
+        served = self.served
+        if served is not None and sender.gid == served.gid:
+            return True
+        if served is not None and self.action_senders.present(served.gid):
+            self.gate.reject(topics.ACTION.name, "$", f"foreign {command['command']} from {_name(sender)}: this "
+                                                      f"simulator serves {_name(served)} while it is in the graph")
+            return False
+        if command["command"] != "reset":
+            return True  # nobody served yet: the step is refused as one before any reset
+        if served is not None:
+            self.get_logger().info(f"{_name(served)} left the graph; now serving {_name(sender)}")
+        self.served = sender
+        return True
 
     def _run(self, advance) -> None:
         """Advance the simulation; an internal simulator failure ends the episode, not the node."""

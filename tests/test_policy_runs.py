@@ -142,7 +142,7 @@ def test_experiment_trains_in_rounds_evaluates_and_tabulates(tmp_path):
     assert manifest["seed"] == 0 and manifest["validation"]["episodes"] == 1 and len(shipped) == 8
 
 
-def test_the_driver_recovers_from_a_foreign_reset_and_a_listener_that_is_not_the_simulator(ros_context):
+def test_a_foreign_reset_is_refused_and_a_listener_that_is_not_the_simulator_gets_no_reset(ros_context):
     from rclpy.node import Node
     from rclpy.parameter import Parameter
     from std_msgs.msg import String
@@ -174,9 +174,13 @@ def test_the_driver_recovers_from_a_foreign_reset_and_a_listener_that_is_not_the
         executor.add_node(sim)
         assert spin_until(executor, lambda: sim.steps_applied >= 2, timeout_s=30)
         foreign_pub.publish(String(data=codec.encode("road/action", {"command": "reset", "episode": 99, "step": 0, "seed": None})))
+        action_topic = sim.resolve_topic_name(topics.ACTION.name)
+        assert spin_until(executor, lambda: sim.gate.rejected.get(action_topic, 0) >= 1, timeout_s=10)
+        assert "foreign reset from /road_intruder" in sim.gate.last_rejection[action_topic]
+        assert "serves /road_driver" in sim.gate.last_rejection[action_topic]
         assert spin_until(executor, lambda: driver.finished, timeout_s=60)
-        assert driver.resets_resent >= 1 and driver.episodes_done == 2
-        assert [e["episode"] for e in driver.episode_log] == [0, 1]
+        assert driver.episodes_done == 2 and [e["episode"] for e in driver.episode_log] == [0, 1]
+        assert sim.session.episode != 99, "the foreign reset never took over the driver's episode"
     finally:
         executor.shutdown()
         for node in (intruder, driver, sim):

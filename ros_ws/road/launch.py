@@ -157,18 +157,64 @@ def node_command(spec: NodeSpec) -> list[str]:
     return command
 
 
+class NodeProcesses:
+    """The node processes of a graph, one per spec: started together, watched, stopped together.
+
+    ``road launch`` runs a graph with it; ``road fuzz`` uses it to keep every node in a process of
+    its own, so that a node's death and its resident memory can be read from outside.
+    """
+
+    def __init__(self, specs: list[NodeSpec], stop_grace_s: float = 5.0, **popen_kwargs):
+        self.specs = specs
+        self.stop_grace_s = stop_grace_s
+        self.popen_kwargs = popen_kwargs
+        self.children: list[tuple[NodeSpec, subprocess.Popen]] = []
+
+    def start(self) -> "NodeProcesses":
+        try:
+            for spec in self.specs:
+                self.children.append((spec, start_node_process(spec, **dict(self.popen_kwargs))))
+        except BaseException:  # the nodes already started must not outlive a failed start
+            self.stop()
+            raise
+        return self
+
+    def exited(self) -> list[tuple[NodeSpec, int]]:
+        """(spec, exit code) of every node process that has ended."""
+        return [(spec, proc.returncode) for spec, proc in self.children if proc.poll() is not None]
+
+    def stop(self) -> dict[str, int]:
+        """SIGTERM to every running node, SIGKILL to those still there after the grace time;
+        returns each node's exit code by label."""
+        for _, proc in self.children:
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGTERM)
+        end = time.monotonic() + self.stop_grace_s
+        for spec, proc in self.children:
+            try:
+                proc.wait(timeout=max(0.1, end - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                print(f"[road launch] {spec.label} did not stop in {self.stop_grace_s}s; killing it", file=sys.stderr)
+                proc.kill()
+                proc.wait()
+        return {spec.label: proc.returncode for spec, proc in self.children}
+
+    def __enter__(self) -> "NodeProcesses":
+        return self.start()
+
+    def __exit__(self, *exc) -> None:
+        self.stop()
+
+
 def run_multi_process(specs: list[NodeSpec], timeout_s: float | None = None, stop_grace_s: float = 5.0) -> int:
     """One child process per node; the graph stops when a node exits (like a 'required' node)."""
-    children: list[tuple[NodeSpec, subprocess.Popen]] = []
     status = 0
     with stop_on_signals() as state:
-        try:
-            for spec in specs:
-                children.append((spec, start_node_process(spec)))
+        with NodeProcesses(specs, stop_grace_s) as processes:
             deadline = None if timeout_s is None else time.monotonic() + timeout_s
             while not state["stop"]:
                 time.sleep(0.1)
-                exited = [(spec, proc.returncode) for spec, proc in children if proc.poll() is not None]
+                exited = processes.exited()
                 if exited:
                     for spec, code in exited:
                         print(f"[road launch] {spec.label} exited with code {code}", file=sys.stderr)
@@ -176,18 +222,6 @@ def run_multi_process(specs: list[NodeSpec], timeout_s: float | None = None, sto
                     break
                 if deadline is not None and time.monotonic() > deadline:
                     break
-        finally:
-            for _, proc in children:
-                if proc.poll() is None:
-                    proc.send_signal(signal.SIGTERM)
-            end = time.monotonic() + stop_grace_s
-            for spec, proc in children:
-                try:
-                    proc.wait(timeout=max(0.1, end - time.monotonic()))
-                except subprocess.TimeoutExpired:
-                    print(f"[road launch] {spec.label} did not stop in {stop_grace_s}s; killing it", file=sys.stderr)
-                    proc.kill()
-                    proc.wait()
     print(f"[road launch] graph stopped ({state['signal'] or 'node exit'})", file=sys.stderr)
     return status
 

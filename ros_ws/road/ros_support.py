@@ -56,24 +56,64 @@ class MessageGate:
     def publisher(self, topic: topics.Topic):
         return self.node.create_publisher(MESSAGE_CLASSES[topic.msg_type], topic.name, qos(topic))
 
-    def subscribe(self, topic: topics.Topic, callback):
+    def subscribe(self, topic: topics.Topic, callback, only_from: str | None = None, with_sender: bool = False):
         """Subscribe ``callback`` to ``topic``: a JSON topic's callback gets the validated payload
         (invalid messages never reach it), any other topic's gets the message. Whatever the
-        callback raises is a rejection of that message, not the end of the node."""
+        callback raises is a rejection of that message, not the end of the node.
+
+        ``only_from`` (a fully qualified node name) accepts messages from that node's publishers
+        only and rejects the others, naming their node; ``with_sender`` passes the
+        :class:`~road.publisher_identity.Sender` of each message as the callback's second argument.
+        Either way the subscription reads each message's publisher (``road.publisher_identity``).
+        """
+        if only_from is not None or with_sender:
+            return self._subscribe_with_sender(topic, callback, only_from, with_sender)
         if topic.schema is None:
             def receive(msg) -> None:
-                self._guarded(topic, callback, msg, msg)
+                self._guarded(topic, lambda: callback(msg))
             return self.node.create_subscription(MESSAGE_CLASSES[topic.msg_type], topic.name, receive, qos(topic))
 
         def receive_json(msg: String) -> None:
             payload = self.decode(topic, msg.data)
             if payload is not None:
-                self._guarded(topic, callback, payload, msg.data)
+                self._guarded(topic, lambda: callback(payload), msg.data)
         return self.node.create_subscription(String, topic.name, receive_json, qos(topic))
 
-    def _guarded(self, topic: topics.Topic, callback, argument, raw) -> None:
+    def _subscribe_with_sender(self, topic: topics.Topic, callback, only_from: str | None, with_sender: bool):
+        from rclpy.serialization import deserialize_message
+
+        from road.publisher_identity import PublisherDirectory, subscribe_with_sender
+
+        msg_type = MESSAGE_CLASSES[topic.msg_type]
+        directory = PublisherDirectory(self.node, self.node.resolve_topic_name(topic.name))
+
+        def receive_serialized(serialized: bytes, gid: bytes) -> None:
+            # A std_msgs/String is 4 bytes of encapsulation, a 4-byte length, the text and its NUL.
+            if topic.max_bytes and len(serialized) - 9 > topic.max_bytes:
+                self.reject(topic.name, "$", f"payload of {len(serialized) - 9} bytes is over the topic's limit "
+                                             f"of {topic.max_bytes}")
+                return
+            try:
+                msg = deserialize_message(serialized, msg_type)
+            except Exception as exc:  # noqa: BLE001 - bytes no ROS library wrote: a rejection, not a crash
+                self.reject(topic.name, "$", f"not a serialized {topic.msg_type}: {type(exc).__name__}: {quote(exc)}")
+                return
+            text = msg.data if topic.schema is not None else None
+            payload = msg if topic.schema is None else self.decode(topic, text)
+            if payload is None:
+                return
+            sender = directory.sender(gid)
+            if only_from is not None and not sender.is_node(only_from):
+                who = (f"{sender.node}, which shares its name with another publisher" if sender.ambiguous
+                       else sender.node or "a publisher the ROS graph does not name")
+                self.reject(topic.name, "$", f"sent by {who}; only {only_from} is accepted here", payload=text)
+                return
+            self._guarded(topic, (lambda: callback(payload, sender)) if with_sender else (lambda: callback(payload)), text)
+        return subscribe_with_sender(self.node, msg_type, topic.name, qos(topic), receive_serialized)
+
+    def _guarded(self, topic: topics.Topic, call, raw=None) -> None:
         try:
-            callback(argument)
+            call()
         except Exception as exc:  # noqa: BLE001 - one message must not end the node; the reason is logged
             self.reject(topic.name, "$", f"the node could not use it: {type(exc).__name__}: {quote(exc)}",
                         payload=raw if isinstance(raw, str) else None)
@@ -137,6 +177,22 @@ def stamp_key(stamp) -> tuple:
     if isinstance(stamp, dict):
         return int(stamp["sec"]), int(stamp["nanosec"])
     return int(stamp.sec), int(stamp.nanosec)
+
+
+def expected_node(node, name: str, parameter: str) -> str:
+    """The fully qualified name of the node ``name`` means from ``node``: absolute as written,
+    relative within ``node``'s namespace; ValueError naming ``parameter`` for a name ROS refuses."""
+    from rclpy.exceptions import InvalidNamespaceException, InvalidNodeNameException
+    from rclpy.validate_namespace import validate_namespace
+    from rclpy.validate_node_name import validate_node_name
+
+    namespace, _, base = (name if name.startswith("/") else f"{node.get_namespace().rstrip('/')}/{name}").rpartition("/")
+    try:
+        validate_node_name(base)
+        validate_namespace(namespace or "/")
+    except (InvalidNodeNameException, InvalidNamespaceException) as exc:
+        raise ValueError(f"parameter {parameter}={name!r} is not a node name: {str(exc).splitlines()[0]}") from None
+    return f"{namespace}/{base}"
 
 
 def declare_seconds(node, name: str, default: float, description: str, maximum: float) -> float:

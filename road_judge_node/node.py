@@ -19,7 +19,7 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import Float32
 
 from msgs_json import topics
-from road.ros_support import MessageGate, declare_seconds, image_array, qos, stamp_key
+from road.ros_support import MessageGate, check_image, declare_seconds, image_array, qos, stamp_key
 from road_judge_node.backends import BackendError, RulesBackend, VitBackend, default_model_path
 
 FRAMES_KEPT = 16
@@ -66,6 +66,8 @@ class JudgeNode(Node):
         self.verdict_pub = self.gate.publisher(topics.VERDICT)
         self.liability_pub = self.gate.publisher(topics.LIABILITY)
         self.frames: OrderedDict = OrderedDict()
+        self.rejected_frames: OrderedDict = OrderedDict()
+        """stamp -> why the frame was rejected, for the last FRAMES_KEPT bad frames."""
         self.pending: list[tuple[float, dict]] = []
         self.verdicts = 0
         self.errors = 0
@@ -75,7 +77,17 @@ class JudgeNode(Node):
         self.get_logger().info(f"judge ready: backend {backend}")
 
     def on_frame(self, msg: Image) -> None:
-        self.frames[stamp_key(msg.header.stamp)] = msg
+        key = stamp_key(msg.header.stamp)
+        try:
+            check_image(msg)  # a frame no collision could be judged on is rejected now, not kept
+        except ValueError as exc:
+            self.rejected_frames[key] = str(exc)  # a collision naming it gets this reason at once
+            while len(self.rejected_frames) > FRAMES_KEPT:
+                self.rejected_frames.popitem(last=False)
+            if self.pending:
+                self._judge_ready()
+            raise
+        self.frames[key] = msg
         while len(self.frames) > FRAMES_KEPT:
             self.frames.popitem(last=False)
         if self.pending:
@@ -88,8 +100,11 @@ class JudgeNode(Node):
     def _judge_ready(self) -> None:
         waiting = []
         for received, collision in self.pending:
-            frame = self.frames.get(stamp_key(collision["bev_stamp"]))
-            if frame is None and self.backend.needs_frame:
+            key = stamp_key(collision["bev_stamp"])
+            frame = self.frames.get(key)
+            if frame is None and self.backend.needs_frame and key in self.rejected_frames:
+                self._publish_error(received, collision, f"its BEV frame was rejected: {self.rejected_frames[key]}")
+            elif frame is None and self.backend.needs_frame:
                 waiting.append((received, collision))
             else:
                 self._judge(received, collision, frame)

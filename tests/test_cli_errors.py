@@ -53,6 +53,15 @@ CASES = [
     ("run sim --namespace relative", "Invalid namespace"),
     ("kg query " + "x" * 4000, "node ids and scene words fit in 500"),
     ("dataset generate --scenario roundabout --collisions -5 --seed 1 --out {root}/ds", "collisions=-5"),
+    ("fuzz {root}/missing.yaml", "does not exist"),
+    ("fuzz {root}/bomb.yaml", "YAML aliases (*a) are not allowed"),
+    ("fuzz --payloads 0", "--payloads must be an integer >= 1"),
+    ("fuzz --seed -1", "--seed must be an integer >= 0"),
+    ("fuzz --check-episodes 0", "--check-episodes must be an integer >= 1"),
+    ("fuzz --startup-timeout nan", "--startup-timeout must be a positive number"),
+    ("fuzz --check-timeout -3", "--check-timeout must be a positive number"),
+    ("fuzz --set road_nobody.seed=1", "no node named 'road_nobody'"),
+    ("fuzz --set road_sim.seed=[", "not valid YAML"),
 ]
 
 

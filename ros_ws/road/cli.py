@@ -171,6 +171,9 @@ def build_parser() -> argparse.ArgumentParser:
     b_judge.add_argument("--backend", choices=["vit", "rules"], default="vit", help="judge backend of the end-to-end run")
     b_judge.add_argument("--seed", type=int, default=0)
     b_judge.set_defaults(func=cmd_bench_judge)
+    from road import fuzz
+
+    fuzz.register(sub)
     _register_optional(sub, benches)
     return parser
 

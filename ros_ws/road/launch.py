@@ -164,16 +164,29 @@ class NodeProcesses:
     its own, so that a node's death and its resident memory can be read from outside.
     """
 
-    def __init__(self, specs: list[NodeSpec], stop_grace_s: float = 5.0, **popen_kwargs):
+    def __init__(self, specs: list[NodeSpec], stop_grace_s: float = 5.0, log_dir=None, **popen_kwargs):
         self.specs = specs
         self.stop_grace_s = stop_grace_s
+        self.log_dir = log_dir
+        """Where each node's output goes (``<label>.log``); None: this process's stdout and stderr."""
         self.popen_kwargs = popen_kwargs
         self.children: list[tuple[NodeSpec, subprocess.Popen]] = []
+
+    def log_path(self, spec: NodeSpec):
+        from pathlib import Path
+
+        return Path(self.log_dir) / (spec.label.strip("/").replace("/", ".") + ".log")
 
     def start(self) -> "NodeProcesses":
         try:
             for spec in self.specs:
-                self.children.append((spec, start_node_process(spec, **dict(self.popen_kwargs))))
+                kwargs = dict(self.popen_kwargs)
+                if self.log_dir is not None:
+                    self.log_path(spec).parent.mkdir(parents=True, exist_ok=True)
+                    with open(self.log_path(spec), "wb") as log:  # the child keeps its own copy of the descriptor
+                        self.children.append((spec, start_node_process(spec, stdout=log, stderr=subprocess.STDOUT, **kwargs)))
+                else:
+                    self.children.append((spec, start_node_process(spec, **kwargs)))
         except BaseException:  # the nodes already started must not outlive a failed start
             self.stop()
             raise

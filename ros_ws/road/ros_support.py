@@ -162,13 +162,24 @@ def image_message(frame: np.ndarray, stamp: dict, frame_id: str = "road_bev") ->
     return msg
 
 
-def image_array(msg: Image) -> np.ndarray:
-    """The H x W x 3 array of an rgb8 image; ValueError naming what is wrong otherwise."""
+MAX_FRAME_SIDE = 1024
+"""Largest BEV width or height a receiver keeps (the sim draws at most 400 px)."""
+
+
+def check_image(msg: Image) -> None:
+    """ValueError naming what is wrong unless ``msg`` is a consistent rgb8 frame of a usable size."""
     if msg.encoding != "rgb8":
-        raise ValueError(f"image encoding is {msg.encoding!r}, expected 'rgb8'")
+        raise ValueError(f"image encoding is {quote(msg.encoding, 40)!r}, expected 'rgb8'")
+    if not (0 < msg.height <= MAX_FRAME_SIDE and 0 < msg.width <= MAX_FRAME_SIDE):
+        raise ValueError(f"image is {msg.width}x{msg.height}, expected 1 to {MAX_FRAME_SIDE} px a side")
     expected = msg.height * msg.width * 3
     if msg.step != msg.width * 3 or len(msg.data) != expected:
         raise ValueError(f"image data is {len(msg.data)} bytes with step {msg.step}, expected {expected} for {msg.width}x{msg.height} rgb8")
+
+
+def image_array(msg: Image) -> np.ndarray:
+    """The H x W x 3 array of an rgb8 image; ValueError naming what is wrong otherwise."""
+    check_image(msg)
     return np.frombuffer(bytes(msg.data), dtype=np.uint8).reshape(msg.height, msg.width, 3)
 
 

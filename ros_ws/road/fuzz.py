@@ -1,0 +1,533 @@
+"""``road fuzz``: hostile messages against a live graph. No node may die, memory must hold, and the
+graph must still do its job afterwards.
+
+The graph file's nodes are started by the launcher, one process each (``road.launch.NodeProcesses``;
+drivers drive without end, so that the fuzzing meets a graph at work). Once every node is up and a
+first crash has been judged, the subscribed ROAD topics are read off the graph and each gets
+``payloads`` messages of the categories of ``road.fuzz_payloads``, one category after the other.
+Rejections are read from the nodes' own diagnostics (``rejected_total`` per node and topic), so a
+category's count is what its subscribers refused. Publishing waits while more messages are in
+flight than the topic's QoS depth holds, so a slow node loses none to its queue. Then each
+simulator gets a normal episode: the graph's own driver, or one started for the check, drives
+until a crash has been judged without error (or ``check_episodes`` episodes have passed).
+
+Exit status 1 when a node died, a node's resident memory grew by more than ``MEMORY_GROWTH_LIMIT``,
+or the normal episodes failed; a JSON report and each node's log go to ``--out``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from msgs_json import topics
+from road.fuzz_payloads import PayloadMaker, categories
+from road.graph import NodeSpec, load_graph
+
+REPO = Path(__file__).resolve().parents[2]
+DEFAULT_GRAPH = REPO / "ros_ws" / "launch" / "demo.yaml"
+MEMORY_GROWTH_LIMIT = 0.10
+DRIVER_KINDS = ("driver", "policy")
+FUZZED = tuple(t for t in topics.ALL if t is not topics.DIAGNOSTICS)
+STALL_S = 0.05
+"""No new rejection for this long while the subscribers' processes use no CPU: the messages still in
+flight were taken (or ignored) by the nodes. A node busy with other work (a simulation step) is
+waited for, up to ``BUSY_WAIT_S``, so that its QoS queue does not overflow and lose messages."""
+BUSY_WAIT_S = 2.0
+SETTLE_S = 0.25
+"""After a category, how long the rejection counts must stay still before they are read."""
+
+
+@dataclass
+class FuzzConfig:
+    graph: str = str(DEFAULT_GRAPH)
+    """Graph file (ros_ws/launch/*.yaml) whose nodes are fuzzed."""
+    overrides: list = field(default_factory=list)
+    """NODE.PARAM=VALUE parameter overrides, as for road launch."""
+    payloads: int = 10_000
+    """Messages per subscribed topic (at least; spread evenly over the topic's categories)."""
+    seed: int = 0
+    """Seed of the payloads: the same seed sends the same messages."""
+    out: str = "runs/fuzz"
+    """Folder of the report (fuzz_report.json) and the node logs."""
+    check_episodes: int = 20
+    """Normal episodes per simulator at most while waiting for a judged crash."""
+    startup_timeout_s: float = 180.0
+    """How long the graph may take to come up and judge its first crash."""
+    check_timeout_s: float = 300.0
+    """How long the normal episodes may take, per simulator."""
+    progress: bool = True
+
+    def validate(self) -> None:
+        for name, low in (("payloads", 1), ("check_episodes", 1)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise ValueError(f"--{name.replace('_', '-')} must be an integer >= {low}, got {value!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"--seed must be an integer >= 0, got {self.seed!r}")
+        for name in ("startup_timeout_s", "check_timeout_s"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                flag = "--" + name.removesuffix("_s").replace("_", "-")
+                raise ValueError(f"{flag} must be a positive number of seconds, got {value!r}")
+
+
+@dataclass
+class Target:
+    """One subscribed topic as the graph has it."""
+
+    name: str
+    """Fully qualified topic name."""
+    topic: topics.Topic
+    subscribers: list[str]
+    publisher: object = None
+    pids: list = field(default_factory=list)
+    """Processes of the subscribers (where they are this graph's node processes)."""
+    taken: int = 0
+    """Messages of the current category taken or ignored by the nodes rather than rejected (estimated
+    from stalls of the rejection count), so they no longer count as in flight."""
+
+
+@dataclass
+class Row:
+    topic: str
+    category: str
+    sent: int = 0
+    rejected: int = 0
+    seconds: float = 0.0
+
+
+def resident_mb(pid: int) -> float | None:
+    """Resident memory of a process in MB (VmRSS), None once it is gone."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        return None
+    return None
+
+
+def cpu_ticks(pid: int) -> int:
+    """User plus system CPU time of a process in clock ticks (0 once it is gone)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
+    except OSError:
+        return 0
+    return int(fields[11]) + int(fields[12])  # utime and stime: fields 14 and 15 of proc(5)
+
+
+def road_topic(name: str) -> topics.Topic | None:
+    """The ROAD topic a fully qualified name is (in any namespace), or None."""
+    for topic in FUZZED:
+        if name == "/" + topic.name or name.endswith("/" + topic.name):
+            return topic
+    return None
+
+
+def graph_for_fuzzing(specs: list[NodeSpec]) -> list[NodeSpec]:
+    """The graph as fuzzed: drivers drive without end and no node ends the graph by finishing."""
+    fuzzed = []
+    for spec in specs:
+        spec = dataclasses.replace(spec, parameters=dict(spec.parameters), exit_when_finished=False)
+        if spec.kind in DRIVER_KINDS:
+            spec.parameters["episodes"] = 0
+        fuzzed.append(spec)
+    return fuzzed
+
+
+def check_drivers(specs: list[NodeSpec]) -> list[NodeSpec]:
+    """A scripted driver for each simulator namespace that has no driver of its own."""
+    driven = {spec.namespace for spec in specs if spec.kind in DRIVER_KINDS}
+    return [NodeSpec("driver", "road_fuzz_driver", spec.namespace, {"driver": "aggressive", "episodes": 0})
+            for spec in specs if spec.kind == "sim" and spec.namespace not in driven]
+
+
+def fully_qualified(spec: NodeSpec) -> str:
+    return "/" + spec.label.lstrip("/")
+
+
+class FuzzMonitor:
+    """This process's node: publishes the payloads, reads diagnostics, episodes and verdicts.
+
+    What it reads about the graph's work it takes only from the graph's own nodes (each message's
+    publisher is known), never from its own fuzz publishers on the same topics.
+    """
+
+    def __init__(self, simulators: dict[str, str], judge_names: set[str]):
+        import rclpy
+        from rclpy.signals import SignalHandlerOptions
+
+        from road.executor import make_executor
+        from road.ros_support import MessageGate
+
+        self.rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+        self.node = rclpy.create_node("road_fuzz", context=self.context, start_parameter_services=False)
+        self.gate = MessageGate(self.node)
+        self.executor = make_executor(self.context)
+        self.executor.add_node(self.node)
+        self.judge_names = judge_names
+        self.rejected: dict[tuple[str, str], int] = {}
+        """(node, topic) -> the largest rejected_total its diagnostics announced."""
+        self.episodes: dict[str, list[dict]] = {ns: [] for ns in simulators}
+        self.current_episode: dict[str, int] = {ns: -1 for ns in simulators}
+        self.verdicts: dict[str, dict] = {}
+        self.diagnostic_topics: set[str] = set()
+        for namespace, simulator in simulators.items():
+            prefix = namespace.rstrip("/")
+            self._listen(topics.EPISODE, prefix, {simulator}, lambda e, ns=namespace: self.episodes[ns].append(e))
+            self._listen(topics.OBSERVATION, prefix, {simulator}, lambda o, ns=namespace: self._on_observation(ns, o))
+            self._listen(topics.VERDICT, prefix, judge_names, lambda v: self.verdicts.__setitem__(v["collision_id"], v))
+
+    def _listen(self, topic: topics.Topic, prefix: str, senders: set[str], callback) -> None:
+        """``callback(payload)`` for valid messages of ``senders``; everything else is ignored
+        quietly (most of it is this process's own fuzzing)."""
+        from rclpy.serialization import deserialize_message
+        from std_msgs.msg import String
+
+        from msgs_json import codec
+        from road.publisher_identity import PublisherDirectory, subscribe_with_sender
+        from road.ros_support import qos
+
+        name = f"{prefix}/{topic.name}"
+        directory = PublisherDirectory(self.node, name)
+
+        def receive(serialized: bytes, gid: bytes) -> None:
+            sender = directory.sender(gid)
+            if sender.node not in senders or sender.ambiguous:
+                return
+            try:
+                callback(codec.decode(deserialize_message(serialized, String).data, topic.schema, topic.max_bytes))
+            except codec.MessageError:
+                pass
+        subscribe_with_sender(self.node, String, name, qos(topic), receive)
+
+    def _on_observation(self, namespace: str, observation: dict) -> None:
+        self.current_episode[namespace] = max(self.current_episode[namespace], observation["episode"])
+
+    def _on_diagnostic(self, diagnostic: dict) -> None:
+        key = (diagnostic["node"], diagnostic["topic"])
+        self.rejected[key] = max(self.rejected.get(key, 0), diagnostic["rejected_total"])
+
+    def watch_diagnostics(self) -> None:
+        """Subscribe to every diagnostics topic the graph has (one per node namespace)."""
+        for name, _types in self.node.get_topic_names_and_types():
+            if (name == "/" + topics.DIAGNOSTICS.name or name.endswith("/" + topics.DIAGNOSTICS.name)) \
+                    and name not in self.diagnostic_topics:
+                self.diagnostic_topics.add(name)
+                self.gate.subscribe(dataclasses.replace(topics.DIAGNOSTICS, name=name), self._on_diagnostic)
+
+    def spin(self, seconds: float, until=None) -> bool:
+        deadline = time.monotonic() + seconds
+        while True:
+            self.executor.spin_once(timeout_sec=min(0.02, max(0.0, deadline - time.monotonic())))
+            if until is not None and until():
+                return True
+            if time.monotonic() >= deadline:
+                return False
+
+    def subscribed_topics(self, specs: list[NodeSpec]) -> dict[str, list[str]]:
+        """Fully qualified ROAD topic -> the graph nodes that subscribe to it."""
+        found: dict[str, list[str]] = {}
+        for spec in specs:
+            try:
+                subscribed = self.node.get_subscriber_names_and_types_by_node(spec.name, spec.namespace or "/")
+            except Exception:  # noqa: BLE001 - a node not discovered yet (NodeNameNonExistentError)
+                continue
+            for name, _types in subscribed:
+                if road_topic(name) is not None:
+                    found.setdefault(name, []).append(fully_qualified(spec))
+        return found
+
+    def rejected_on(self, target: Target) -> int:
+        return sum(self.rejected.get((node, target.name), 0) for node in target.subscribers)
+
+    def close(self) -> None:
+        self.executor.shutdown(timeout_sec=1.0)
+        self.node.destroy_node()
+        self.rclpy.try_shutdown(context=self.context)
+
+
+class Fuzzer:
+    def __init__(self, config: FuzzConfig):
+        config.validate()
+        self.config = config
+        self.specs = graph_for_fuzzing(load_graph(config.graph, config.overrides))
+        self.out = Path(config.out)
+        self.simulators = {spec.namespace or "/": fully_qualified(spec) for spec in self.specs if spec.kind == "sim"}
+        self.sim_namespaces = list(self.simulators)
+        self.judges = {fully_qualified(spec) for spec in self.specs if spec.kind == "judge"}
+        self.rows: list[Row] = []
+        self.deaths: list[str] = []
+        self.memory: dict[str, list] = {}
+        self.checks: list[dict] = []
+        self.notes: list[str] = []
+
+    # --- phases -------------------------------------------------------------------------------
+    def run(self) -> int:
+        from road.launch import NodeProcesses
+
+        log_dir = self.out / "logs"
+        processes = NodeProcesses(self.specs, log_dir=log_dir)
+        monitor = FuzzMonitor(self.simulators, self.judges)
+        extra = None
+        try:
+            processes.start()
+            targets = self._start_up(monitor, processes)
+            self._measure(processes, "before")
+            self._fuzz(monitor, processes, targets)
+            self._measure(processes, "after")
+            for target in targets:  # the fuzz publishers leave: a simulator served by one is free again
+                monitor.node.destroy_publisher(target.publisher)
+            drivers = check_drivers(self.specs)
+            if drivers:
+                extra = NodeProcesses(drivers, log_dir=log_dir).start()
+            self._check_episodes(monitor, processes)
+            self._deaths(processes)
+        finally:
+            if extra is not None:
+                extra.stop()
+            exit_codes = processes.stop()
+            monitor.close()
+        for label, code in exit_codes.items():
+            if code not in (0, None) and not any(label in death for death in self.deaths):
+                self.notes.append(f"{label} exited with code {code} when stopped")
+        return self._report(log_dir)
+
+    def _start_up(self, monitor: FuzzMonitor, processes) -> list[Target]:
+        """Wait for every node and its subscriptions, then for a first judged crash (a warm graph:
+        the ViT's first inference and the KG's first queries allocate what later ones reuse)."""
+        deadline = time.monotonic() + self.config.startup_timeout_s
+        found, stable_since = {}, time.monotonic()
+        print(f"[road fuzz] starting {len(self.specs)} node(s) of {self.config.graph} (logs: {self.out / 'logs'})",
+              file=sys.stderr)
+        while time.monotonic() < deadline:
+            monitor.spin(0.5)
+            self._deaths(processes)
+            if self.deaths:
+                raise RuntimeError(f"a node died while the graph started: {'; '.join(self.deaths)}")
+            now = monitor.subscribed_topics(self.specs)
+            if now != found:
+                found, stable_since = now, time.monotonic()
+            subscribing = {node for nodes in found.values() for node in nodes}
+            # Every ROAD node subscribes to something; a node that is up but subscribes to nothing
+            # yet is still loading (the judge's models), and its topics would be missed.
+            if all(fully_qualified(spec) in subscribing for spec in self.specs) and time.monotonic() - stable_since > 2.0:
+                break
+        else:
+            raise RuntimeError(f"the graph did not come up within {self.config.startup_timeout_s:g}s (see the logs)")
+        monitor.watch_diagnostics()
+        driven = any(spec.kind in DRIVER_KINDS for spec in self.specs)
+        if driven and self.judges:
+            judged = monitor.spin(max(1.0, deadline - time.monotonic()), until=lambda: bool(monitor.verdicts))
+            if not judged:
+                self.notes.append("no crash was judged before the fuzzing began: memory 'before' is of a cold judge")
+        monitor.spin(3.0 if driven else 0.5)  # a few more episodes: what a warm graph holds, not a cold one
+        found = monitor.subscribed_topics(self.specs)
+        targets = []
+        from road.ros_support import MESSAGE_CLASSES, qos
+
+        for name, subscribers in sorted(found.items()):
+            topic = road_topic(name)
+            publisher = monitor.node.create_publisher(MESSAGE_CLASSES[topic.msg_type], name, qos(topic))
+            pids = [proc.pid for spec, proc in processes.children if fully_qualified(spec) in subscribers]
+            targets.append(Target(name, topic, sorted(set(subscribers)), publisher, pids))
+        monitor.spin(10.0, until=lambda: all(t.publisher.get_subscription_count() >= len(t.subscribers) for t in targets))
+        monitor.spin(1.0)  # the readers match the new writers a moment after the writers match them
+        return targets
+
+    def _fuzz(self, monitor: FuzzMonitor, processes, targets: list[Target]) -> None:
+        from std_msgs.msg import String
+        from tqdm import tqdm
+
+        maker = PayloadMaker(self.config.seed)
+        plan = [(target, category, math.ceil(self.config.payloads / len(categories(target.topic))))
+                for target in targets for category in categories(target.topic)]
+        bar = tqdm(total=sum(count for *_, count in plan), unit="msg", disable=not self.config.progress,
+                   dynamic_ncols=True, file=sys.stderr)
+        try:
+            for target, category, count in plan:
+                bar.set_description(f"{target.name} {category}")
+                row = Row(target.name, category)
+                self.rows.append(row)
+                start, began = monitor.rejected_on(target), time.monotonic()
+                window = max(2, target.topic.depth)
+                for _ in range(count):
+                    self._wait_for_room(monitor, target, start, row.sent, window)
+                    payload = maker.make(target.topic, category)
+                    target.publisher.publish(String(data=payload) if isinstance(payload, str) else payload)
+                    row.sent += 1
+                    bar.update(1)
+                self._settle(monitor, target)
+                row.rejected = monitor.rejected_on(target) - start
+                row.seconds = round(time.monotonic() - began, 2)
+                self._deaths(processes, during=f"{target.name} {category}")
+        finally:
+            bar.close()
+
+    @staticmethod
+    def _wait_for_room(monitor: FuzzMonitor, target: Target, start: int, sent: int, window: int) -> None:
+        """Block while ``window`` messages are neither rejected nor taken."""
+        monitor.executor.spin_once(timeout_sec=0)
+        if sent - target.taken - (monitor.rejected_on(target) - start) < window:
+            return
+        last, last_change, began = monitor.rejected_on(target), time.monotonic(), time.monotonic()
+        ticks = sum(cpu_ticks(pid) for pid in target.pids)
+        while True:
+            monitor.executor.spin_once(timeout_sec=0.005)
+            now = monitor.rejected_on(target)
+            if sent - target.taken - (now - start) < window:
+                return
+            if now != last:
+                last, last_change = now, time.monotonic()
+            elif time.monotonic() - last_change > STALL_S:
+                busy = sum(cpu_ticks(pid) for pid in target.pids)
+                if busy == ticks or time.monotonic() - began > BUSY_WAIT_S:
+                    target.taken = sent - (now - start)  # the rest were taken or ignored, not rejected
+                    return
+                ticks, last_change = busy, time.monotonic()
+
+    @staticmethod
+    def _settle(monitor: FuzzMonitor, target: Target) -> None:
+        last, since, deadline = monitor.rejected_on(target), time.monotonic(), time.monotonic() + 15.0
+        while time.monotonic() - since < SETTLE_S and time.monotonic() < deadline:
+            monitor.executor.spin_once(timeout_sec=0.02)
+            now = monitor.rejected_on(target)
+            if now != last:
+                last, since = now, time.monotonic()
+        target.taken = 0
+
+    def _check_episodes(self, monitor: FuzzMonitor, processes) -> None:
+        """Per simulator: episodes after the fuzzing until a crash is judged without error."""
+        for namespace in self.sim_namespaces:
+            started_after = monitor.current_episode[namespace]
+            seen = len(monitor.episodes[namespace])
+            result = {"namespace": namespace, "episodes": 0, "crash": None, "ok": False, "reason": ""}
+            deadline = time.monotonic() + self.config.check_timeout_s
+            while time.monotonic() < deadline and result["episodes"] < self.config.check_episodes:
+                monitor.spin(0.2)
+                fresh = [e for e in monitor.episodes[namespace][seen:] if e["episode"] > started_after]
+                seen = len(monitor.episodes[namespace])
+                for episode in fresh:
+                    result["episodes"] += 1
+                    result.setdefault("outcomes", []).append(episode["outcome"])
+                    if episode["outcome"] == "crash" and self.judges and result["crash"] is None:
+                        verdict_in = monitor.spin(5.0, until=lambda: episode["collision_id"] in monitor.verdicts)
+                        verdict = monitor.verdicts.get(episode["collision_id"]) if verdict_in else None
+                        result["crash"] = {"episode": episode["episode"], "collision_id": episode["collision_id"],
+                                           "verdict": verdict}
+                if result["episodes"] and (not self.judges or result["crash"] is not None):
+                    break
+                self._deaths(processes, during=f"the normal episodes of {namespace}")
+            result["ok"], result["reason"] = self._judge_check(result)
+            self.checks.append(result)
+
+    def _judge_check(self, result: dict) -> tuple[bool, str]:
+        if not result["episodes"]:
+            return False, f"no episode completed within {self.config.check_timeout_s:g}s after the fuzzing"
+        if not self.judges:
+            return True, f"{result['episodes']} episode(s) completed (no judge in the graph)"
+        crash = result["crash"]
+        if crash is None:
+            return False, f"no crash in {result['episodes']} episode(s): the judge was not exercised"
+        verdict = crash["verdict"]
+        if verdict is None:
+            return False, f"no verdict on {crash['collision_id']} from {', '.join(sorted(self.judges))} within 5s"
+        if verdict["error"] is not None:
+            return False, f"error verdict on {crash['collision_id']}: {verdict['error']}"
+        explained = verdict.get("explanation")
+        text = (f"episode {crash['episode']} crashed and was judged {verdict['liability_class']} "
+                f"(ratio {verdict['liability_ratio']:g}, {verdict['backend']}")
+        text += f"; rules: {explained['grade']}, {', '.join(explained['articles'][:2])})" if explained else ")"
+        return True, text
+
+    def _deaths(self, processes, during: str = "") -> None:
+        for spec, code in processes.exited():
+            if not any(death.startswith(spec.label + " ") for death in self.deaths):
+                self.deaths.append(f"{spec.label} exited with code {code}" + (f" during {during}" if during else ""))
+
+    def _measure(self, processes, when: str) -> None:
+        for spec, proc in processes.children:
+            self.memory.setdefault(spec.label, [None, None, proc.pid])[0 if when == "before" else 1] = resident_mb(proc.pid)
+
+    # --- report -------------------------------------------------------------------------------
+    def _report(self, log_dir: Path) -> int:
+        from road.atomic import write_json
+
+        grown = [(label, before, after) for label, (before, after, _) in self.memory.items()
+                 if before and after and (after - before) / before > MEMORY_GROWTH_LIMIT]
+        failed_checks = [c for c in self.checks if not c["ok"]]
+        print(self.table())
+        for check in self.checks:
+            print(f"normal episodes in {check['namespace']}: {'ok' if check['ok'] else 'FAILED'}: {check['reason']}")
+        for note in self.notes:
+            print(f"note: {note}")
+        failures = [f"node death: {d}" for d in self.deaths]
+        failures += [f"{label} grew from {b:.0f} MB to {a:.0f} MB (limit +{MEMORY_GROWTH_LIMIT:.0%})" for label, b, a in grown]
+        failures += [f"normal episodes in {c['namespace']}: {c['reason']}" for c in failed_checks]
+        report = {"graph": self.config.graph, "seed": self.config.seed, "payloads_per_topic": self.config.payloads,
+                  "rows": [dataclasses.asdict(r) for r in self.rows], "deaths": self.deaths,
+                  "memory_mb": {label: {"before": b, "after": a} for label, (b, a, _) in self.memory.items()},
+                  "checks": self.checks, "notes": self.notes, "failures": failures}
+        write_json(self.out / "fuzz_report.json", report)
+        print(f"report: {self.out / 'fuzz_report.json'}; node logs: {log_dir}")
+        if failures:
+            print("road fuzz: FAILED: " + "; ".join(failures), file=sys.stderr)
+            return 1
+        print(f"road fuzz: passed: {sum(r.sent for r in self.rows)} payloads, 0 node deaths, memory within "
+              f"{MEMORY_GROWTH_LIMIT:.0%}, normal episodes judged")
+        return 0
+
+    def table(self) -> str:
+        lines = ["| topic | category | sent | rejected |", "|---|---|---|---|"]
+        for row in self.rows:
+            lines.append(f"| `{row.topic}` | {row.category} | {row.sent} | {row.rejected} |")
+        totals: dict[str, list[int]] = {}
+        for row in self.rows:
+            totals.setdefault(row.topic, [0, 0])
+            totals[row.topic][0] += row.sent
+            totals[row.topic][1] += row.rejected
+        lines += ["", "| topic | sent | rejected |", "|---|---|---|"]
+        lines += [f"| `{topic}` | {sent} | {rejected} |" for topic, (sent, rejected) in totals.items()]
+        lines += ["", f"node deaths: {len(self.deaths)}", "", "| node | pid | RSS before (MB) | RSS after (MB) | change |",
+                  "|---|---|---|---|---|"]
+        for label, (before, after, pid) in self.memory.items():
+            change = f"{(after - before) / before:+.1%}" if before and after else "-"
+            lines.append(f"| {label} | {pid} | {before or 0:.0f} | {after or 0:.0f} | {change} |")
+        return "\n".join(lines)
+
+
+def run_fuzz(args) -> int:
+    config = FuzzConfig(graph=args.graph, overrides=args.set, payloads=args.payloads, seed=args.seed, out=args.out,
+                        check_episodes=args.check_episodes, startup_timeout_s=args.startup_timeout,
+                        check_timeout_s=args.check_timeout, progress=not args.quiet)
+    return Fuzzer(config).run()
+
+
+def register(sub) -> None:
+    fuzz = sub.add_parser("fuzz", help="hostile messages against a live graph: no node may die",
+                          description="Starts the nodes of a graph file (one process each), sends at least --payloads "
+                                      "generated messages to every subscribed ROAD topic (malformed, oversized, deep, "
+                                      "wrong types and values, stale and foreign commands, bad frames, raw bytes), then "
+                                      "runs normal episodes until a crash is judged. Prints sent and rejected per topic "
+                                      "and category, node deaths and resident memory before and after; exit status 1 if "
+                                      "a node died, memory grew over 10 %, or the normal episodes failed.")
+    fuzz.add_argument("graph", nargs="?", default=str(DEFAULT_GRAPH),
+                      help="graph file (default ros_ws/launch/demo.yaml)")
+    fuzz.add_argument("--payloads", type=int, default=10_000, help="messages per subscribed topic (default 10000)")
+    fuzz.add_argument("--seed", type=int, default=0, help="seed of the payloads (default 0)")
+    fuzz.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE",
+                      help="override a node parameter (repeatable), as for road launch")
+    fuzz.add_argument("--out", default="runs/fuzz", help="report and node logs (default runs/fuzz)")
+    fuzz.add_argument("--check-episodes", type=int, default=20,
+                      help="normal episodes per simulator at most while waiting for a judged crash (default 20)")
+    fuzz.add_argument("--startup-timeout", type=float, default=180.0, help="seconds for the graph to come up (default 180)")
+    fuzz.add_argument("--check-timeout", type=float, default=300.0, help="seconds for the normal episodes (default 300)")
+    fuzz.add_argument("--quiet", action="store_true", help="no progress bar")
+    fuzz.set_defaults(func=run_fuzz)

@@ -159,6 +159,13 @@ class RuleJudge:
         self._owned = list(owned)  # things to close with the judge (store, embedded server)
         self.version = KG_VERSION
 
+    @property
+    def server(self):
+        """The embedded FalkorDB server this judge started, if it started one."""
+        from kg.server import FalkorDBServer
+
+        return next((thing for thing in self._owned if isinstance(thing, FalkorDBServer)), None)
+
     @classmethod
     def connect(cls, kg_uri: str | None = None, database: str | None = None, data_dir=None) -> "RuleJudge":
         """Through Bolt: a user's server at ``kg_uri`` (credentials from ROAD_KG_USER/PASSWORD), or

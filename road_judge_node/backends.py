@@ -48,7 +48,12 @@ class VitBackend:
 class RulesBackend:
     """The rule judge over the knowledge graph; ``kg_uri``: None = the embedded FalkorDB over Bolt,
     'bolt://...' = a user's server, 'memory' = the same KG files and inference without a server
-    (for many judges at once, e.g. parallel training processes)."""
+    (for many judges at once, e.g. parallel training processes).
+
+    Over Bolt each judgement waits at most ``timeout_s`` for the server, and a server that died is
+    restarted (the embedded one) or reconnected to (``kg.guarded``): a dead or frozen server costs
+    error verdicts naming the cause, never a stalled judge.
+    """
 
     name = "rules"
     needs_frame = False
@@ -56,15 +61,16 @@ class RulesBackend:
     """One connection per KG location and process: several judge nodes in one process (one per
     simulator namespace) share it, and the embedded server's data directory allows one owner."""
 
-    def __init__(self, kg_uri: str | None = None):
+    def __init__(self, kg_uri: str | None = None, timeout_s: float = 1.0):
         try:
+            from kg.guarded import GuardedRuleJudge
             from kg.judge import RuleJudge
         except ImportError as exc:
             raise BackendError(f"the rule backend needs the knowledge graph package: {exc}") from exc
         self.key = kg_uri or "embedded"
         if self.key not in self._shared:
             try:
-                judge = RuleJudge.in_memory() if kg_uri == "memory" else RuleJudge.connect(kg_uri)
+                judge = RuleJudge.in_memory() if kg_uri == "memory" else GuardedRuleJudge(kg_uri, timeout_s)
             except Exception as exc:  # the KG store raises its own connection and not-loaded errors
                 raise BackendError(f"cannot reach the knowledge graph ({kg_uri or 'embedded FalkorDB'}): {exc}") from exc
             self._shared[self.key] = [judge, 0]

@@ -52,14 +52,18 @@ class JudgeNode(Node):
                         "articles as the verdict's explanation (the ViT alone decides the ratio)", **read_only)).value
         self.frame_wait_s = declare_seconds(
             self, "frame_wait_s", 1.0, "how long a collision waits for its BEV frame before an error verdict", 10.0)
+        kg_timeout_s = declare_seconds(
+            self, "kg_timeout_s", 1.0, "rules over Bolt: longest a judgement or explanation waits for the graph "
+            "server before an error verdict (or a verdict without explanation); keep it below the drivers' "
+            "verdict_wait_s (2 s)", 30.0)
         self.explainer = None
         if backend == "vit":
             self.backend = VitBackend({s: model_paths[s] for s in scenarios}, device=device,
                                       test_time_turns=test_time_turns)
             if explain:
-                self.explainer = RulesBackend(kg_uri or None)
+                self.explainer = RulesBackend(kg_uri or None, kg_timeout_s)
         elif backend == "rules":
-            self.backend = RulesBackend(kg_uri or None)
+            self.backend = RulesBackend(kg_uri or None, kg_timeout_s)
         else:
             raise BackendError(f"backend must be 'vit' or 'rules', got {backend!r}")
         self.gate = MessageGate(self)

@@ -186,3 +186,68 @@ def test_a_driver_goes_on_after_verdict_wait_s_when_a_judge_stays_silent(ros_con
         executor.shutdown()
         for node in (driver, silent_judge, sim):
             node.destroy_node()
+
+
+def test_a_stopped_graph_server_stalls_neither_the_rule_judge_nor_an_explained_vit_verdict(ros_context, tiny_model, collision):
+    """SIGSTOP on the Bolt server: the rules verdict is an error naming the cause and the ViT verdict
+    arrives without explanation, each within seconds; after SIGCONT both are whole again."""
+    import os
+    import signal
+    import time
+
+    from kg import samples, testing
+
+    store = testing.shared_store()
+    frame = collision[1]
+    case = samples.left_turn_vs_oncoming_straight()
+    rules = JudgeNode("road_judge", namespace="/rules", context=ros_context, parameter_overrides=[
+        Parameter("backend", value="rules"), Parameter("kg_uri", value=store.uri), Parameter("kg_timeout_s", value=0.5)])
+    vit = JudgeNode("road_judge", namespace="/vit", context=ros_context, parameter_overrides=[
+        Parameter("backend", value="vit"), Parameter("model_intersection", value=str(tiny_model)),
+        Parameter("scenarios", value=["intersection"]), Parameter("explain_with_rules", value=True),
+        Parameter("kg_uri", value=store.uri), Parameter("kg_timeout_s", value=0.5)])
+    probes = {ns: Probe(ros_context, watch=(topics.VERDICT,), namespace=ns) for ns in ("/rules", "/vit")}
+    publishers = {ns: (probe.create_publisher(String, topics.COLLISION.name, qos(topics.COLLISION)),
+                       probe.create_publisher(type(image_message(frame, case["bev_stamp"])), topics.BEV.name, qos(topics.BEV)))
+                  for ns, probe in probes.items()}
+    executor = executor_with(rules, vit, *probes.values())
+
+    def verdict(ns: str, number: int) -> tuple[dict, float]:
+        stamp = {"sec": 300 + number, "nanosec": 0}
+        collision_pub, bev_pub = publishers[ns]
+        received = probes[ns].received[topics.VERDICT.name]
+        count, sent = len(received), time.monotonic()
+        bev_pub.publish(image_message(frame, stamp))
+        collision_pub.publish(String(data=codec.encode("road/collision", {
+            **{k: v for k, v in case.items() if k not in ("schema", "version")},
+            "collision_id": f"{ns}/{number}", "bev_stamp": stamp})))
+        assert spin_until(executor, lambda: len(received) > count, timeout_s=15)
+        return codec.decode(received[-1].data, "road/verdict"), time.monotonic() - sent
+
+    pid = testing._server.process.pid
+    try:
+        assert spin_until(executor, lambda: all(pub.get_subscription_count() for pair in publishers.values() for pub in pair))
+        assert verdict("/rules", 0)[0]["error"] is None and verdict("/vit", 0)[0]["explanation"] is not None
+        os.kill(pid, signal.SIGSTOP)
+        stalled_rules, rules_s = verdict("/rules", 1)
+        stalled_vit, vit_s = verdict("/vit", 1)
+        assert "no answer from the knowledge graph server" in stalled_rules["error"] and rules_s < 3.0
+        assert stalled_vit["error"] is None and stalled_vit["explanation"] is None and vit_s < 3.0
+        os.kill(pid, signal.SIGCONT)
+
+        def whole(ns, number):
+            deadline = time.monotonic() + 15
+            while time.monotonic() < deadline:
+                answer, _ = verdict(ns, number)
+                if answer["error"] is None and (ns == "/rules" or answer["explanation"] is not None):
+                    return answer
+                number += 1
+            raise AssertionError(f"{ns}: judging did not resume: {answer}")
+
+        assert whole("/rules", 10)["liability_class"] is not None
+        assert whole("/vit", 10)["explanation"]["articles"]
+    finally:
+        os.kill(pid, signal.SIGCONT)
+        executor.shutdown()
+        for node in (*probes.values(), rules, vit):
+            node.destroy_node()

@@ -19,7 +19,8 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import Float32
 
 from msgs_json import topics
-from road.ros_support import MessageGate, check_image, declare_seconds, image_array, qos, stamp_key
+from road.ros_support import (WARN_EVERY_S, MessageGate, check_image, declare_seconds, image_array, qos, quote,
+                               stamp_key)
 from road_judge_node.backends import BackendError, RulesBackend, VitBackend, default_model_path
 
 FRAMES_KEPT = 16
@@ -75,6 +76,7 @@ class JudgeNode(Node):
         self.pending: list[tuple[float, dict]] = []
         self.verdicts = 0
         self.errors = 0
+        self._last_error_log = -WARN_EVERY_S
         self.gate.subscribe(topics.BEV, self.on_frame)
         self.gate.subscribe(topics.COLLISION, self.on_collision)
         self.create_timer(0.02, self._expire_pending)
@@ -160,7 +162,11 @@ class JudgeNode(Node):
 
     def _publish_error(self, received: float, collision: dict, reason: str) -> None:
         self.errors += 1
-        self.get_logger().error(f"no verdict for {collision['collision_id']}: {reason}")
+        now = time.monotonic()
+        if now - self._last_error_log >= WARN_EVERY_S:  # a flood of bad events must not fill the disk
+            self._last_error_log = now
+            self.get_logger().error(f"no verdict for {quote(collision['collision_id'], 80)}: {quote(reason, 400)} "
+                                    f"(error verdicts so far: {self.errors})")
         verdict = self._verdict(received, collision, {"liability_class": None, "liability_ratio": None})
         verdict["error"] = reason
         self.gate.publish(self.verdict_pub, topics.VERDICT, verdict)

@@ -4,10 +4,10 @@ graph must still do its job afterwards.
 The graph file's nodes are started by the launcher, one process each (``road.launch.NodeProcesses``;
 drivers drive without end, so that the fuzzing meets a graph at work). Once every node is up and a
 first crash has been judged, the subscribed ROAD topics are read off the graph and each gets
-``payloads`` messages of the categories of ``road.fuzz_payloads``, one category after the other.
+``payloads`` messages of the categories of ``road.fuzz_payloads``, one category after the other,
+in windows of the topic's QoS depth closed by a sentinel message (see ``Fuzzer._fuzz``).
 Rejections are read from the nodes' own diagnostics (``rejected_total`` per node and topic), so a
-category's count is what its subscribers refused. Publishing waits while more messages are in
-flight than the topic's QoS depth holds, so a slow node loses none to its queue. Then each
+category's count is what its subscribers refused, and no window overflows a queue. Then each
 simulator gets a normal episode: the graph's own driver, or one started for the check, drives
 until a crash has been judged without error (or ``check_episodes`` episodes have passed).
 
@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from msgs_json import topics
-from road.fuzz_payloads import PayloadMaker, categories
+from road.fuzz_payloads import SENTINEL_PATTERN, PayloadMaker, categories, sentinel
 from road.graph import NodeSpec, load_graph
 
 REPO = Path(__file__).resolve().parents[2]
@@ -33,13 +33,8 @@ DEFAULT_GRAPH = REPO / "ros_ws" / "launch" / "demo.yaml"
 MEMORY_GROWTH_LIMIT = 0.10
 DRIVER_KINDS = ("driver", "policy")
 FUZZED = tuple(t for t in topics.ALL if t is not topics.DIAGNOSTICS)
-STALL_S = 0.05
-"""No new rejection for this long while the subscribers' processes use no CPU: the messages still in
-flight were taken (or ignored) by the nodes. A node busy with other work (a simulation step) is
-waited for, up to ``BUSY_WAIT_S``, so that its QoS queue does not overflow and lose messages."""
-BUSY_WAIT_S = 2.0
-SETTLE_S = 0.25
-"""After a category, how long the rejection counts must stay still before they are read."""
+SENTINEL_WAIT_S = 10.0
+"""How long a sentinel's rejection may take to come back before its window is taken as lost."""
 
 
 @dataclass
@@ -85,11 +80,8 @@ class Target:
     topic: topics.Topic
     subscribers: list[str]
     publisher: object = None
-    pids: list = field(default_factory=list)
-    """Processes of the subscribers (where they are this graph's node processes)."""
-    taken: int = 0
-    """Messages of the current category taken or ignored by the nodes rather than rejected (estimated
-    from stalls of the rejection count), so they no longer count as in flight."""
+    sentinels: int = 0
+    """Sentinels sent on the topic so far (each is rejected once by every subscriber)."""
 
 
 @dataclass
@@ -110,15 +102,6 @@ def resident_mb(pid: int) -> float | None:
     except OSError:
         return None
     return None
-
-
-def cpu_ticks(pid: int) -> int:
-    """User plus system CPU time of a process in clock ticks (0 once it is gone)."""
-    try:
-        fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
-    except OSError:
-        return 0
-    return int(fields[11]) + int(fields[12])  # utime and stime: fields 14 and 15 of proc(5)
 
 
 def road_topic(name: str) -> topics.Topic | None:
@@ -179,6 +162,8 @@ class FuzzMonitor:
         self.current_episode: dict[str, int] = {ns: -1 for ns in simulators}
         self.verdicts: dict[str, dict] = {}
         self.diagnostic_topics: set[str] = set()
+        self.sentinel_seen: dict[tuple[str, str], tuple[int, int]] = {}
+        """(node, topic) -> (the latest sentinel it rejected, its rejection count then)."""
         for namespace, simulator in simulators.items():
             prefix = namespace.rstrip("/")
             self._listen(topics.EPISODE, prefix, {simulator}, lambda e, ns=namespace: self.episodes[ns].append(e))
@@ -214,6 +199,14 @@ class FuzzMonitor:
     def _on_diagnostic(self, diagnostic: dict) -> None:
         key = (diagnostic["node"], diagnostic["topic"])
         self.rejected[key] = max(self.rejected.get(key, 0), diagnostic["rejected_total"])
+        found = SENTINEL_PATTERN.search(diagnostic["reason"])
+        if found and int(found.group(1)) > self.sentinel_seen.get(key, (-1, 0))[0]:
+            self.sentinel_seen[key] = (int(found.group(1)), diagnostic["rejected_total"])
+
+    def sentinel_totals(self, target: Target, number: int) -> list[int] | None:
+        """Each subscriber's rejection count as of sentinel ``number``; None while one has not rejected it."""
+        seen = [self.sentinel_seen.get((node, target.name), (-1, 0)) for node in target.subscribers]
+        return None if any(n < number for n, _ in seen) else [total for _, total in seen]
 
     def watch_diagnostics(self) -> None:
         """Subscribe to every diagnostics topic the graph has (one per node namespace)."""
@@ -336,13 +329,21 @@ class Fuzzer:
         for name, subscribers in sorted(found.items()):
             topic = road_topic(name)
             publisher = monitor.node.create_publisher(MESSAGE_CLASSES[topic.msg_type], name, qos(topic))
-            pids = [proc.pid for spec, proc in processes.children if fully_qualified(spec) in subscribers]
-            targets.append(Target(name, topic, sorted(set(subscribers)), publisher, pids))
+            targets.append(Target(name, topic, sorted(set(subscribers)), publisher))
         monitor.spin(10.0, until=lambda: all(t.publisher.get_subscription_count() >= len(t.subscribers) for t in targets))
         monitor.spin(1.0)  # the readers match the new writers a moment after the writers match them
         return targets
 
     def _fuzz(self, monitor: FuzzMonitor, processes, targets: list[Target]) -> None:
+        """Each category in windows of the topic's QoS depth, each window closed by a sentinel.
+
+        A sentinel is a message every subscriber rejects with a reason that carries its number. A
+        subscriber handles one publisher's messages in order, so once its diagnostic for sentinel
+        k is in, it has dealt with everything sent before k, and the ``rejected_total`` it
+        announced then is exact: a category's rejections are the difference of two sentinels'
+        counts, less the sentinels between them. Waiting for it also keeps no more messages in
+        flight than the subscriber's queue holds, so none are lost to a queue that overflows.
+        """
         from std_msgs.msg import String
         from tqdm import tqdm
 
@@ -351,57 +352,48 @@ class Fuzzer:
                 for target in targets for category in categories(target.topic)]
         bar = tqdm(total=sum(count for *_, count in plan), unit="msg", disable=not self.config.progress,
                    dynamic_ncols=True, file=sys.stderr)
+
+        def publish(target: Target, payload) -> None:
+            target.publisher.publish(String(data=payload) if isinstance(payload, str) else payload)
+
+        def close_window(target: Target) -> list[int] | None:
+            """Send the next sentinel; each subscriber's count once all have rejected it (None: lost)."""
+            target.sentinels += 1
+            number = target.sentinels
+            publish(target, sentinel(target.topic, number))
+            if monitor.spin(SENTINEL_WAIT_S, until=lambda: monitor.sentinel_totals(target, number) is not None):
+                return monitor.sentinel_totals(target, number)
+            return None
+
         try:
-            for target, category, count in plan:
-                bar.set_description(f"{target.name} {category}")
-                row = Row(target.name, category)
-                self.rows.append(row)
-                start, began = monitor.rejected_on(target), time.monotonic()
-                window = max(2, target.topic.depth)
-                for _ in range(count):
-                    self._wait_for_room(monitor, target, start, row.sent, window)
-                    payload = maker.make(target.topic, category)
-                    target.publisher.publish(String(data=payload) if isinstance(payload, str) else payload)
-                    row.sent += 1
-                    bar.update(1)
-                self._settle(monitor, target)
-                row.rejected = monitor.rejected_on(target) - start
-                row.seconds = round(time.monotonic() - began, 2)
-                self._deaths(processes, during=f"{target.name} {category}")
+            for target in targets:
+                baseline = close_window(target)
+                for t, category, count in plan:
+                    if t is not target:
+                        continue
+                    bar.set_description(f"{target.name} {category}")
+                    row, began, first_sentinel = Row(target.name, category), time.monotonic(), target.sentinels
+                    self.rows.append(row)
+                    window = max(1, target.topic.depth - 1)
+                    for index in range(count):
+                        publish(target, maker.make(target.topic, category))
+                        row.sent += 1
+                        bar.update(1)
+                        if (index + 1) % window == 0 and index + 1 < count:
+                            close_window(target)
+                    end = close_window(target)
+                    if baseline is None or end is None:  # a sentinel got lost: the nodes' latest counts instead
+                        self.notes.append(f"{target.name} {category}: a sentinel's rejection did not come back "
+                                          f"within {SENTINEL_WAIT_S:g}s; its count is the nodes' latest")
+                        end = [monitor.rejected.get((node, target.name), 0) for node in target.subscribers]
+                        baseline = baseline or [0] * len(end)
+                    between = target.sentinels - first_sentinel  # each rejected once by every subscriber
+                    row.rejected = sum(end) - sum(baseline) - between * len(target.subscribers)
+                    row.seconds = round(time.monotonic() - began, 2)
+                    baseline = end
+                    self._deaths(processes, during=f"{target.name} {category}")
         finally:
             bar.close()
-
-    @staticmethod
-    def _wait_for_room(monitor: FuzzMonitor, target: Target, start: int, sent: int, window: int) -> None:
-        """Block while ``window`` messages are neither rejected nor taken."""
-        monitor.executor.spin_once(timeout_sec=0)
-        if sent - target.taken - (monitor.rejected_on(target) - start) < window:
-            return
-        last, last_change, began = monitor.rejected_on(target), time.monotonic(), time.monotonic()
-        ticks = sum(cpu_ticks(pid) for pid in target.pids)
-        while True:
-            monitor.executor.spin_once(timeout_sec=0.005)
-            now = monitor.rejected_on(target)
-            if sent - target.taken - (now - start) < window:
-                return
-            if now != last:
-                last, last_change = now, time.monotonic()
-            elif time.monotonic() - last_change > STALL_S:
-                busy = sum(cpu_ticks(pid) for pid in target.pids)
-                if busy == ticks or time.monotonic() - began > BUSY_WAIT_S:
-                    target.taken = sent - (now - start)  # the rest were taken or ignored, not rejected
-                    return
-                ticks, last_change = busy, time.monotonic()
-
-    @staticmethod
-    def _settle(monitor: FuzzMonitor, target: Target) -> None:
-        last, since, deadline = monitor.rejected_on(target), time.monotonic(), time.monotonic() + 15.0
-        while time.monotonic() - since < SETTLE_S and time.monotonic() < deadline:
-            monitor.executor.spin_once(timeout_sec=0.02)
-            now = monitor.rejected_on(target)
-            if now != last:
-                last, since = now, time.monotonic()
-        target.taken = 0
 
     def _check_episodes(self, monitor: FuzzMonitor, processes) -> None:
         """Per simulator: episodes after the fuzzing until a crash is judged without error."""

@@ -19,6 +19,7 @@ import copy
 import functools
 import json
 import random
+import re
 import struct
 from dataclasses import dataclass
 
@@ -40,6 +41,20 @@ _MARKER = "\u0000road-fuzz-marker\u0000"
 """Stands in the structure for text that json.dumps cannot write (NaN literals, deep nesting)."""
 ODD_STRINGS = ("", " ", "\u0000", "\x01\x02\x7f", "\u202e\u2066", "\ufeff", "../../etc/passwd", "' OR 1=1 --",
                "{{$}}", "\U0001f697" * 50, "\\u0000")
+
+
+SENTINEL_PATTERN = re.compile(r"road-fuzz-sentinel-(\d+)")
+
+
+def sentinel(topic: topics.Topic, number: int):
+    """A message every subscriber of ``topic`` rejects with a reason that names ``number``
+    (``road fuzz`` counts rejections between two of them)."""
+    name = f"road-fuzz-sentinel-{number}"
+    if topic.msg_type == "sensor_msgs/msg/Image":
+        from sensor_msgs.msg import Image
+
+        return Image(height=1, width=1, encoding=name, step=3, data=bytes(3))
+    return json.dumps({"schema": name})
 
 
 def categories(topic: topics.Topic) -> tuple[str, ...]:

@@ -50,6 +50,8 @@ CASES = [
     ("run sim --param density=9", "density=9.0 is invalid"),
     ("run sim --param core=warp", "core='warp' is invalid"),
     ("run sim --name bad/name", "Invalid node name"),
+    ("run driver --param judge=road-judge!", "judge='road-judge!' is not a node name"),
+    ("run judge --param backend=rules --param kg_uri=memory --param kg_timeout_s=99", "kg_timeout_s=99 is invalid"),
     ("run sim --namespace relative", "Invalid namespace"),
     ("kg query " + "x" * 4000, "node ids and scene words fit in 500"),
     ("dataset generate --scenario roundabout --collisions -5 --seed 1 --out {root}/ds", "collisions=-5"),

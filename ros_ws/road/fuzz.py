@@ -35,6 +35,8 @@ DRIVER_KINDS = ("driver", "policy")
 FUZZED = tuple(t for t in topics.ALL if t is not topics.DIAGNOSTICS)
 SENTINEL_WAIT_S = 10.0
 """How long a sentinel's rejection may take to come back before its window is taken as lost."""
+NUDGE_AFTER_S = 0.5
+"""A sentinel not back after this long is followed by another (see ``Fuzzer._fuzz``)."""
 
 
 @dataclass
@@ -82,6 +84,8 @@ class Target:
     publisher: object = None
     sentinels: int = 0
     """Sentinels sent on the topic so far (each is rejected once by every subscriber)."""
+    held_back: int = 0
+    """Sentinels that needed a second one to come through (held back behind a malformed message)."""
 
 
 @dataclass
@@ -357,12 +361,20 @@ class Fuzzer:
             target.publisher.publish(String(data=payload) if isinstance(payload, str) else payload)
 
         def close_window(target: Target) -> list[int] | None:
-            """Send the next sentinel; each subscriber's count once all have rejected it (None: lost)."""
-            target.sentinels += 1
-            number = target.sentinels
-            publish(target, sentinel(target.topic, number))
-            if monitor.spin(SENTINEL_WAIT_S, until=lambda: monitor.sentinel_totals(target, number) is not None):
-                return monitor.sentinel_totals(target, number)
+            """Send the next sentinel; each subscriber's count once all have rejected it (None: lost).
+
+            A sentinel that does not come back soon is followed by another: the middleware can hold
+            a message back behind a malformed one until the next message arrives (measured with
+            Fast DDS: a sample that fails to deserialize delays the one after it, under either
+            executor), and the second pushes the first through."""
+            deadline = time.monotonic() + SENTINEL_WAIT_S
+            while time.monotonic() < deadline:
+                target.sentinels += 1
+                number = target.sentinels
+                publish(target, sentinel(target.topic, number))
+                if monitor.spin(NUDGE_AFTER_S, until=lambda: monitor.sentinel_totals(target, number) is not None):
+                    return monitor.sentinel_totals(target, number)
+                target.held_back += 1
             return None
 
         try:
@@ -394,6 +406,10 @@ class Fuzzer:
                     self._deaths(processes, during=f"{target.name} {category}")
         finally:
             bar.close()
+        for target in targets:
+            if target.held_back:
+                self.notes.append(f"{target.name}: {target.held_back} sentinel(s) came through only behind the next "
+                                  f"message (the middleware held them back behind a malformed one)")
 
     def _check_episodes(self, monitor: FuzzMonitor, processes) -> None:
         """Per simulator: episodes after the fuzzing until a crash is judged without error."""

@@ -68,6 +68,8 @@ class LockStepDriver(Node):
         self.resets_resent = 0
         self._last_command_s: float | None = None
         """Monotonic time of the last command still waiting for the simulator's answer."""
+        self._final_observation: dict | None = None
+        """The last observation of the episode, while its episode message is awaited."""
         self._started = False
         self._start_timer = self.create_timer(0.1, self._start_when_connected)
         self.create_timer(0.05, self._give_up_waiting)
@@ -103,6 +105,15 @@ class LockStepDriver(Node):
         if (not self._started or self.finished or self.awaiting_verdict is not None or self._last_command_s is None
                 or time.monotonic() - self._last_command_s < self.response_timeout_s):
             return
+        final = self._final_observation
+        if final is not None and final["episode"] == self.episode:
+            self.get_logger().warning(f"the end of episode {self.episode} ({final['outcome']}) was observed but its "
+                                      f"episode message did not come within {self.response_timeout_s}s; ending it "
+                                      f"from its last observation")
+            self.on_episode({"episode": final["episode"], "outcome": final["outcome"], "steps": final["step"],
+                             "collision_id": final.get("collision_id"), "scenario": final["scenario"],
+                             "seed": final["seed"], "time_s": final["time_s"], "from_observation": True})
+            return
         self.resets_resent += 1
         self.get_logger().warning(f"the simulator did not answer within {self.response_timeout_s}s (a lost or foreign "
                                   f"reset?); sending the reset of episode {self.episode} again "
@@ -114,7 +125,10 @@ class LockStepDriver(Node):
             return
         self._last_command_s = None  # answered
         if observation["outcome"] is not None:
-            return  # the episode message follows
+            # The episode message follows; should it never come, the episode ends from this.
+            self._final_observation, self._last_command_s = observation, time.monotonic()
+            return
+        self._final_observation = None
         self._last_command_s = time.monotonic()
         self.gate.publish(self.action_pub, topics.ACTION, {
             "command": "step", "episode": self.episode, "step": observation["step"],
@@ -129,6 +143,7 @@ class LockStepDriver(Node):
     def on_episode(self, episode: dict) -> None:
         if self.finished or episode["episode"] != self.episode or self.awaiting_verdict is not None:
             return
+        self._final_observation, self._last_command_s = None, None
         self.episodes_done += 1
         self.outcomes[episode["outcome"]] = self.outcomes.get(episode["outcome"], 0) + 1
         self.episode_log.append(episode)

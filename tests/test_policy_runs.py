@@ -281,3 +281,41 @@ def test_a_run_directory_takes_one_trainer(tmp_path):
     finally:
         held.close()
     _lock_run_directory(tmp_path).close()  # free again once the holder is gone
+
+
+def test_a_lost_episode_message_ends_the_episode_from_its_last_observation(ros_context):
+    """A flood can push a simulator's episode end out of a driver's queue (KEEP_LAST drops the
+    oldest): the driver, which saw the episode's last observation, ends the episode from it."""
+    from rclpy.parameter import Parameter
+
+    from road.executor import make_executor
+    from road_policy_node.driver_node import DriverNode
+    from road_sim_node.node import SimNode
+    from ros_helpers import spin_until
+
+    class LossyDriver(DriverNode):
+        dropped = 0
+
+        def on_episode(self, episode):
+            if not self.dropped and not episode.get("from_observation"):
+                self.dropped += 1  # this one never arrived
+                return
+            super().on_episode(episode)
+
+    sim = SimNode("road_sim", context=ros_context, parameter_overrides=[
+        Parameter("scenario", value="roundabout"), Parameter("image_size", value=64), Parameter("core", value="fast")])
+    driver = LossyDriver("road_driver", context=ros_context, parameter_overrides=[
+        Parameter("driver", value="aggressive"), Parameter("episodes", value=2),
+        Parameter("response_timeout_s", value=1.0), Parameter("verdict_wait_s", value=0.0)])
+    executor = make_executor(ros_context)
+    executor.add_node(sim)
+    executor.add_node(driver)
+    try:
+        assert spin_until(executor, lambda: driver.finished, timeout_s=60)
+        first, second = driver.episode_log
+        assert first.get("from_observation") and first["episode"] == 0 and first["outcome"] in OUTCOMES
+        assert second["episode"] == 1 and not second.get("from_observation") and driver.resets_resent == 0
+    finally:
+        executor.shutdown()
+        driver.destroy_node()
+        sim.destroy_node()

@@ -5,7 +5,7 @@ The graph file's nodes are started by the launcher, one process each (``road.lau
 drivers drive without end, so that the fuzzing meets a graph at work). Once every node is up and a
 first crash has been judged, the subscribed ROAD topics are read off the graph and each gets
 ``payloads`` messages of the categories of ``road.fuzz_payloads``, one category after the other,
-in windows of the topic's QoS depth closed by a sentinel message (see ``Fuzzer._fuzz``).
+in windows of half the topic's QoS depth closed by a sentinel message (see ``Fuzzer._fuzz``).
 Rejections are read from the nodes' own diagnostics (``rejected_total`` per node and topic), so a
 category's count is what its subscribers refused, and no window overflows a queue. Then each
 simulator gets a normal episode: the graph's own driver, or one started for the check, drives
@@ -339,14 +339,16 @@ class Fuzzer:
         return targets
 
     def _fuzz(self, monitor: FuzzMonitor, processes, targets: list[Target]) -> None:
-        """Each category in windows of the topic's QoS depth, each window closed by a sentinel.
+        """Each category in windows of half the topic's QoS depth, each window closed by a sentinel.
 
         A sentinel is a message every subscriber rejects with a reason that carries its number. A
         subscriber handles one publisher's messages in order, so once its diagnostic for sentinel
         k is in, it has dealt with everything sent before k, and the ``rejected_total`` it
         announced then is exact: a category's rejections are the difference of two sentinels'
-        counts, less the sentinels between them. Waiting for it also keeps no more messages in
-        flight than the subscriber's queue holds, so none are lost to a queue that overflows.
+        counts, less the sentinels between them. Waiting for it also keeps the subscriber's queue
+        half free for the graph's own messages: a full KEEP_LAST queue drops its oldest message,
+        which may be a simulator's episode end (a driver then ends the episode from its last
+        observation, after ``response_timeout_s``).
         """
         from std_msgs.msg import String
         from tqdm import tqdm
@@ -363,10 +365,10 @@ class Fuzzer:
         def close_window(target: Target) -> list[int] | None:
             """Send the next sentinel; each subscriber's count once all have rejected it (None: lost).
 
-            A sentinel that does not come back soon is followed by another: the middleware can hold
-            a message back behind a malformed one until the next message arrives (measured with
-            Fast DDS: a sample that fails to deserialize delays the one after it, under either
-            executor), and the second pushes the first through."""
+            A sentinel that does not come back soon is followed by another: Fast DDS can hold a
+            writer's message back behind a malformed one of the same writer until its next message
+            arrives (measured under either executor: after bytes that do not deserialize, and after
+            an empty payload), and the second pushes the first through."""
             deadline = time.monotonic() + SENTINEL_WAIT_S
             while time.monotonic() < deadline:
                 target.sentinels += 1
@@ -386,7 +388,8 @@ class Fuzzer:
                     bar.set_description(f"{target.name} {category}")
                     row, began, first_sentinel = Row(target.name, category), time.monotonic(), target.sentinels
                     self.rows.append(row)
-                    window = max(1, target.topic.depth - 1)
+                    # Half the queue: the graph's own messages share it, and a full queue drops its oldest.
+                    window = max(1, target.topic.depth // 2 - 1)
                     for index in range(count):
                         publish(target, maker.make(target.topic, category))
                         row.sent += 1

@@ -85,7 +85,7 @@ class Target:
     sentinels: int = 0
     """Sentinels sent on the topic so far (each is rejected once by every subscriber)."""
     held_back: int = 0
-    """Sentinels that needed a second one to come through (held back behind a malformed message)."""
+    """Sentinels that needed a second one to come through (a busy node, or held back behind a malformed message)."""
 
 
 @dataclass
@@ -411,8 +411,8 @@ class Fuzzer:
             bar.close()
         for target in targets:
             if target.held_back:
-                self.notes.append(f"{target.name}: {target.held_back} sentinel(s) came through only behind the next "
-                                  f"message (the middleware held them back behind a malformed one)")
+                self.notes.append(f"{target.name}: {target.held_back} sentinel(s) needed a second one (a node busy "
+                                  f"for over {NUDGE_AFTER_S:g}s, or a message held back behind a malformed one)")
 
     def _check_episodes(self, monitor: FuzzMonitor, processes) -> None:
         """Per simulator: episodes after the fuzzing until a crash is judged without error."""

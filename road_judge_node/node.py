@@ -20,7 +20,8 @@ from std_msgs.msg import Float32
 
 from msgs_json import topics
 from msgs_json.vocabulary import SCENARIOS
-from road_runtime.ros_support import MessageGate, declare_seconds, image_array, qos, stamp_key
+from road_runtime.ros_support import (WARN_EVERY_S, MessageGate, check_image, declare_seconds, image_array, qos, quote,
+                                       stamp_key)
 from road_judge_node.backends import BackendError, RulesBackend, VitBackend, default_model_path
 
 FRAMES_KEPT = 16
@@ -53,30 +54,47 @@ class JudgeNode(Node):
                         "articles as the verdict's explanation (the ViT alone decides the ratio)", **read_only)).value
         self.frame_wait_s = declare_seconds(
             self, "frame_wait_s", 1.0, "how long a collision waits for its BEV frame before an error verdict", 10.0)
+        kg_timeout_s = declare_seconds(
+            self, "kg_timeout_s", 1.0, "rules over Bolt: longest a judgement or explanation waits for the graph "
+            "server before an error verdict (or a verdict without explanation); keep it below the drivers' "
+            "verdict_wait_s (2 s)", 30.0)
         self.explainer = None
         if backend == "vit":
             self.backend = VitBackend({s: model_paths[s] for s in scenarios}, device=device,
                                       test_time_turns=test_time_turns)
             if explain:
-                self.explainer = RulesBackend(kg_uri or None)
+                self.explainer = RulesBackend(kg_uri or None, kg_timeout_s)
         elif backend == "rules":
-            self.backend = RulesBackend(kg_uri or None)
+            self.backend = RulesBackend(kg_uri or None, kg_timeout_s)
         else:
             raise BackendError(f"backend must be 'vit' or 'rules', got {backend!r}")
         self.gate = MessageGate(self)
         self.verdict_pub = self.gate.publisher(topics.VERDICT)
         self.liability_pub = self.gate.publisher(topics.LIABILITY)
         self.frames: OrderedDict = OrderedDict()
+        self.rejected_frames: OrderedDict = OrderedDict()
+        """stamp -> why the frame was rejected, for the last FRAMES_KEPT bad frames."""
         self.pending: list[tuple[float, dict]] = []
         self.verdicts = 0
         self.errors = 0
+        self._last_error_log = -WARN_EVERY_S
         self.gate.subscribe(topics.BEV, self.on_frame)
         self.gate.subscribe(topics.COLLISION, self.on_collision)
         self.create_timer(0.02, self._expire_pending)
         self.get_logger().info(f"judge ready: backend {backend}")
 
     def on_frame(self, msg: Image) -> None:
-        self.frames[stamp_key(msg.header.stamp)] = msg
+        key = stamp_key(msg.header.stamp)
+        try:
+            check_image(msg)  # a frame no collision could be judged on is rejected now, not kept
+        except ValueError as exc:
+            self.rejected_frames[key] = str(exc)  # a collision naming it gets this reason at once
+            while len(self.rejected_frames) > FRAMES_KEPT:
+                self.rejected_frames.popitem(last=False)
+            if self.pending:
+                self._judge_ready()
+            raise
+        self.frames[key] = msg
         while len(self.frames) > FRAMES_KEPT:
             self.frames.popitem(last=False)
         if self.pending:
@@ -89,8 +107,11 @@ class JudgeNode(Node):
     def _judge_ready(self) -> None:
         waiting = []
         for received, collision in self.pending:
-            frame = self.frames.get(stamp_key(collision["bev_stamp"]))
-            if frame is None and self.backend.needs_frame:
+            key = stamp_key(collision["bev_stamp"])
+            frame = self.frames.get(key)
+            if frame is None and self.backend.needs_frame and key in self.rejected_frames:
+                self._publish_error(received, collision, f"its BEV frame was rejected: {self.rejected_frames[key]}")
+            elif frame is None and self.backend.needs_frame:
                 waiting.append((received, collision))
             else:
                 self._judge(received, collision, frame)
@@ -142,7 +163,11 @@ class JudgeNode(Node):
 
     def _publish_error(self, received: float, collision: dict, reason: str) -> None:
         self.errors += 1
-        self.get_logger().error(f"no verdict for {collision['collision_id']}: {reason}")
+        now = time.monotonic()
+        if now - self._last_error_log >= WARN_EVERY_S:  # a flood of bad events must not fill the disk
+            self._last_error_log = now
+            self.get_logger().error(f"no verdict for {quote(collision['collision_id'], 80)}: {quote(reason, 400)} "
+                                    f"(error verdicts so far: {self.errors})")
         verdict = self._verdict(received, collision, {"liability_class": None, "liability_ratio": None})
         verdict["error"] = reason
         self.gate.publish(self.verdict_pub, topics.VERDICT, verdict)

@@ -22,7 +22,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 from msgs_json import topics
 from road_policy_node.lockstep import LockStepClient
-from road_runtime.ros_support import MessageGate
+from road_runtime.ros_support import MessageGate, expected_node
 from road_policy_node.reward import RewardConfig, reward_terms
 from road_sim_node.session import SimConfig, make_env
 
@@ -67,7 +67,7 @@ class SimLink:
     render_mode = None  # SB3's VecEnv asks every sub-environment; frames go to the judge, not to a screen
 
     def __init__(self, context, namespace: str, reward: RewardConfig, verdict_timeout_s: float, fallback: str,
-                 rule_judge=None, name: str = "road_policy"):
+                 rule_judge=None, name: str = "road_policy", judge: str = "road_judge"):
         import rclpy
 
         if fallback not in FALLBACKS:
@@ -79,7 +79,9 @@ class SimLink:
         self.fallback = fallback
         self.rule_judge = rule_judge
         self.gate = MessageGate(self.node)
-        self.client = LockStepClient(self.node, self.gate, verdict_timeout_s)
+        # Verdicts count only from the judge of this namespace; any other node's are rejected and counted.
+        self.judge_node = expected_node(self.node, judge, "judge")
+        self.client = LockStepClient(self.node, self.gate, verdict_timeout_s, judge_node=self.judge_node)
         self.gate.subscribe(topics.COLLISION, self._on_collision)
         self.collisions: dict[str, dict] = {}
         self.fallbacks = 0

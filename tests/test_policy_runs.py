@@ -142,6 +142,14 @@ def test_experiment_trains_in_rounds_evaluates_and_tabulates(tmp_path):
     assert manifest["seed"] == 0 and manifest["validation"]["episodes"] == 1 and len(shipped) == 8
 
 
+def _quick_driver_parameters(driver: str):
+    """Two episodes, a 1 s response time-out, no waiting for verdicts."""
+    from rclpy.parameter import Parameter
+
+    return [Parameter("driver", value=driver), Parameter("episodes", value=2),
+            Parameter("response_timeout_s", value=1.0), Parameter("verdict_wait_s", value=0.0)]
+
+
 def test_a_foreign_reset_is_refused_and_a_listener_that_is_not_the_simulator_gets_no_reset(ros_context):
     from rclpy.node import Node
     from rclpy.parameter import Parameter
@@ -159,9 +167,7 @@ def test_a_foreign_reset_is_refused_and_a_listener_that_is_not_the_simulator_get
     intruder = Node("road_intruder", context=ros_context)
     intruder.create_subscription(String, topics.ACTION.name, lambda _m: None, qos(topics.ACTION))
     foreign_pub = intruder.create_publisher(String, topics.ACTION.name, qos(topics.ACTION))
-    driver = DriverNode("road_driver", context=ros_context, parameter_overrides=[
-        Parameter("driver", value="idle"), Parameter("episodes", value=2),
-        Parameter("response_timeout_s", value=1.0), Parameter("verdict_wait_s", value=0.0)])
+    driver = DriverNode("road_driver", context=ros_context, parameter_overrides=_quick_driver_parameters("idle"))
     executor = make_executor(ros_context)
     executor.add_node(intruder)
     executor.add_node(driver)
@@ -304,9 +310,7 @@ def test_a_lost_episode_message_ends_the_episode_from_its_last_observation(ros_c
 
     sim = SimNode("road_sim", context=ros_context, parameter_overrides=[
         Parameter("scenario", value="roundabout"), Parameter("image_size", value=64), Parameter("core", value="fast")])
-    driver = LossyDriver("road_driver", context=ros_context, parameter_overrides=[
-        Parameter("driver", value="aggressive"), Parameter("episodes", value=2),
-        Parameter("response_timeout_s", value=1.0), Parameter("verdict_wait_s", value=0.0)])
+    driver = LossyDriver("road_driver", context=ros_context, parameter_overrides=_quick_driver_parameters("aggressive"))
     executor = make_executor(ros_context)
     executor.add_node(sim)
     executor.add_node(driver)

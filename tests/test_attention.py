@@ -95,6 +95,10 @@ def test_it_learns_which_of_many_vehicles_matters():
         return torch.as_tensor(np.stack(tables)), torch.as_tensor(labels)
 
     torch.manual_seed(0)
+    # One thread: tiny matrices, and on a loaded 2-core machine torch's thread pool spun this test
+    # from about 60 s past its 300 s timeout.
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
     space = gym.spaces.Box(-np.inf, np.inf, (VEHICLES * len(FEATURES),), np.float32)
     net = torch.nn.Sequential(EgoAttentionExtractor(space, VEHICLES, FEATURES), torch.nn.Linear(64, 1))
     optimiser = torch.optim.Adam(net.parameters(), lr=3e-3)
@@ -108,6 +112,7 @@ def test_it_learns_which_of_many_vehicles_matters():
     test_x, test_y = sample(1000)
     with torch.no_grad():
         accuracy = ((net(test_x).squeeze(-1) > 0).float() == test_y).float().mean().item()
+    torch.set_num_threads(threads)
     majority = max(test_y.mean().item(), 1 - test_y.mean().item())
     assert accuracy >= 0.9 and accuracy > majority + 0.1, (accuracy, majority)
 

@@ -85,7 +85,9 @@ def test_topic_tools_see_a_launched_multi_process_graph_which_stops_on_sigterm(t
                                 cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                                 start_new_session=True)
     try:
-        echo = run_tool("topic", "echo", "/road/sim/collision", "--count", "1", "--timeout", "90", timeout=120)
+        # --wait 60: the graph was just launched; on a loaded 2-core machine its nodes (torch, the ViT)
+        # took longer than the default 10 s to create their topics.
+        echo = run_tool("topic", "echo", "/road/sim/collision", "--count", "1", "--timeout", "90", "--wait", "60", timeout=150)
         assert echo.returncode == 0, echo.stderr
         payload = json.loads(echo.stdout.split("\n---")[0])
         codec.validate(payload, "road/collision")

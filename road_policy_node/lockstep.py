@@ -15,7 +15,7 @@ from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
 from msgs_json import topics
-from road_runtime.ros_support import MessageGate, declare_seconds
+from road_runtime.ros_support import MessageGate, declare_seconds, expected_node
 
 
 class VerdictWait:
@@ -64,7 +64,8 @@ class LockStepClient:
     each observation taken and each verdict received.
     """
 
-    def __init__(self, node: Node, gate: MessageGate, verdict_timeout_s: float, on_observation=None, on_verdict=None):
+    def __init__(self, node: Node, gate: MessageGate, verdict_timeout_s: float, on_observation=None, on_verdict=None,
+                 judge_node: str | None = None):
         self.node = node
         self.gate = gate
         self.action_pub = gate.publisher(topics.ACTION)
@@ -77,7 +78,9 @@ class LockStepClient:
         self._on_observation = on_observation
         self._on_verdict = on_verdict
         gate.subscribe(topics.OBSERVATION, self._take_observation)
-        gate.subscribe(topics.VERDICT, self._take_verdict)
+        # Verdicts count only from ``judge_node`` (a fully qualified node name) when given; any
+        # other publisher's are rejected and counted by the gate.
+        gate.subscribe(topics.VERDICT, self._take_verdict, only_from=judge_node)
 
     def connected(self) -> bool:
         """Something listens to the commands (not necessarily a simulator)."""
@@ -131,6 +134,10 @@ class LockStepDriver(Node):
     node subscribed to the action topic first, or a foreign reset moved the simulator to another
     episode, so every step of ours is stale), the driver sends its episode's reset again. The
     interrupted episode is not counted.
+
+    Verdicts count only from the judge node the driver expects (parameter ``judge``, a node name
+    relative to the driver's namespace or absolute); a verdict from any other node is rejected
+    and counted, never used.
     """
 
     def __init__(self, node_name: str, **kwargs):
@@ -148,9 +155,13 @@ class LockStepDriver(Node):
         self.response_timeout_s = declare_seconds(
             self, "response_timeout_s", 5.0, "how long to wait for the simulator's answer to a command before "
             "sending the current episode's reset again (a lost or overridden reset)", 600.0)
+        judge = self.declare_parameter("judge", "road_judge", ParameterDescriptor(
+            description="the judge node whose verdicts count (relative to this node's namespace, or absolute); "
+                        "verdicts of other nodes are rejected", read_only=True)).value
+        self.judge_node = expected_node(self, judge, "judge")
         self.gate = MessageGate(self)
         self.client = LockStepClient(self, self.gate, self.verdict_wait_s, on_observation=self.on_observation,
-                                   on_verdict=self.on_verdict)
+                                     on_verdict=self.on_verdict, judge_node=self.judge_node)
         self.gate.subscribe(topics.EPISODE, self.on_episode)
         self.episodes_done = 0
         self.outcomes: dict[str, int] = {}
@@ -164,6 +175,8 @@ class LockStepDriver(Node):
         self.resets_resent = 0
         self._last_command_s: float | None = None
         """Monotonic time of the last command still waiting for the simulator's answer."""
+        self._final_observation: dict | None = None
+        """The last observation of the episode, while its episode message is awaited."""
         self._started = False
         self._start_timer = self.create_timer(0.1, self._start_when_connected)
         self.create_timer(0.05, self._give_up_waiting)
@@ -198,6 +211,15 @@ class LockStepDriver(Node):
         if (not self._started or self.finished or self.awaiting_verdict is not None or self._last_command_s is None
                 or time.monotonic() - self._last_command_s < self.response_timeout_s):
             return
+        final = self._final_observation
+        if final is not None and final["episode"] == self.episode:
+            self.get_logger().warning(f"the end of episode {self.episode} ({final['outcome']}) was observed but its "
+                                      f"episode message did not come within {self.response_timeout_s}s; ending it "
+                                      f"from its last observation")
+            self.on_episode({"episode": final["episode"], "outcome": final["outcome"], "steps": final["step"],
+                             "collision_id": final.get("collision_id"), "scenario": final["scenario"],
+                             "seed": final["seed"], "time_s": final["time_s"], "from_observation": True})
+            return
         self.resets_resent += 1
         self.get_logger().warning(f"the simulator did not answer within {self.response_timeout_s}s (a lost or foreign "
                                   f"reset?); sending the reset of episode {self.episode} again "
@@ -209,7 +231,10 @@ class LockStepDriver(Node):
             return
         self._last_command_s = None  # answered
         if observation["outcome"] is not None:
-            return  # the episode message follows
+            # The episode message follows; should it never come, the episode ends from this.
+            self._final_observation, self._last_command_s = observation, time.monotonic()
+            return
+        self._final_observation = None
         self._last_command_s = time.monotonic()
         self.client.send_step(self.choose_action(observation))
 
@@ -221,6 +246,7 @@ class LockStepDriver(Node):
     def on_episode(self, episode: dict) -> None:
         if self.finished or episode["episode"] != self.episode or self.awaiting_verdict is not None:
             return
+        self._final_observation, self._last_command_s = None, None
         self.episodes_done += 1
         self.outcomes[episode["outcome"]] = self.outcomes.get(episode["outcome"], 0) + 1
         self.episode_log.append(episode)

@@ -143,7 +143,15 @@ def test_experiment_trains_in_rounds_evaluates_and_tabulates(tmp_path):
     assert manifest["seed"] == 0 and manifest["validation"]["episodes"] == 1 and len(shipped) == 8
 
 
-def test_the_driver_recovers_from_a_foreign_reset_and_a_listener_that_is_not_the_simulator(ros_context):
+def _quick_driver_parameters(driver: str):
+    """Two episodes, a 1 s response time-out, no waiting for verdicts."""
+    from rclpy.parameter import Parameter
+
+    return [Parameter("driver", value=driver), Parameter("episodes", value=2),
+            Parameter("response_timeout_s", value=1.0), Parameter("verdict_wait_s", value=0.0)]
+
+
+def test_a_foreign_reset_is_refused_and_a_listener_that_is_not_the_simulator_gets_no_reset(ros_context):
     from rclpy.node import Node
     from rclpy.parameter import Parameter
     from std_msgs.msg import String
@@ -160,9 +168,7 @@ def test_the_driver_recovers_from_a_foreign_reset_and_a_listener_that_is_not_the
     intruder = Node("road_intruder", context=ros_context)
     intruder.create_subscription(String, topics.ACTION.name, lambda _m: None, qos(topics.ACTION))
     foreign_pub = intruder.create_publisher(String, topics.ACTION.name, qos(topics.ACTION))
-    driver = DriverNode("road_driver", context=ros_context, parameter_overrides=[
-        Parameter("driver", value="idle"), Parameter("episodes", value=2),
-        Parameter("response_timeout_s", value=1.0), Parameter("verdict_wait_s", value=0.0)])
+    driver = DriverNode("road_driver", context=ros_context, parameter_overrides=_quick_driver_parameters("idle"))
     executor = make_executor(ros_context)
     executor.add_node(intruder)
     executor.add_node(driver)
@@ -175,9 +181,13 @@ def test_the_driver_recovers_from_a_foreign_reset_and_a_listener_that_is_not_the
         executor.add_node(sim)
         assert spin_until(executor, lambda: sim.steps_applied >= 2, timeout_s=30)
         foreign_pub.publish(String(data=codec.encode("road/action", {"command": "reset", "episode": 99, "step": 0, "seed": None})))
+        action_topic = sim.resolve_topic_name(topics.ACTION.name)
+        assert spin_until(executor, lambda: sim.gate.rejected.get(action_topic, 0) >= 1, timeout_s=10)
+        assert "foreign reset from /road_intruder" in sim.gate.last_rejection[action_topic]
+        assert "serves /road_driver" in sim.gate.last_rejection[action_topic]
         assert spin_until(executor, lambda: driver.finished, timeout_s=60)
-        assert driver.resets_resent >= 1 and driver.episodes_done == 2
-        assert [e["episode"] for e in driver.episode_log] == [0, 1]
+        assert driver.episodes_done == 2 and [e["episode"] for e in driver.episode_log] == [0, 1]
+        assert sim.session.episode != 99, "the foreign reset never took over the driver's episode"
     finally:
         executor.shutdown()
         for node in (intruder, driver, sim):
@@ -278,3 +288,39 @@ def test_a_run_directory_takes_one_trainer(tmp_path):
     finally:
         held.close()
     _lock_run_directory(tmp_path).close()  # free again once the holder is gone
+
+
+def test_a_lost_episode_message_ends_the_episode_from_its_last_observation(ros_context):
+    """A flood can push a simulator's episode end out of a driver's queue (KEEP_LAST drops the
+    oldest): the driver, which saw the episode's last observation, ends the episode from it."""
+    from rclpy.parameter import Parameter
+
+    from road_runtime.executor import make_executor
+    from road_policy_node.driver_node import DriverNode
+    from road_sim_node.node import SimNode
+    from ros_helpers import spin_until
+
+    class LossyDriver(DriverNode):
+        dropped = 0
+
+        def on_episode(self, episode):
+            if not self.dropped and not episode.get("from_observation"):
+                self.dropped += 1  # this one never arrived
+                return
+            super().on_episode(episode)
+
+    sim = SimNode("road_sim", context=ros_context, parameter_overrides=[
+        Parameter("scenario", value="roundabout"), Parameter("image_size", value=64), Parameter("core", value="fast")])
+    driver = LossyDriver("road_driver", context=ros_context, parameter_overrides=_quick_driver_parameters("aggressive"))
+    executor = make_executor(ros_context)
+    executor.add_node(sim)
+    executor.add_node(driver)
+    try:
+        assert spin_until(executor, lambda: driver.finished, timeout_s=60)
+        first, second = driver.episode_log
+        assert first.get("from_observation") and first["episode"] == 0 and first["outcome"] in OUTCOMES
+        assert second["episode"] == 1 and not second.get("from_observation") and driver.resets_resent == 0
+    finally:
+        executor.shutdown()
+        driver.destroy_node()
+        sim.destroy_node()

@@ -150,7 +150,8 @@ def register(subparsers) -> None:
     behaviour.add_argument("--scenario", choices=["intersection", "roundabout"], required=True)
     behaviour.add_argument("--episodes", type=int, default=100, help="episodes per policy (default 100)")
     behaviour.add_argument("--seed", type=int, default=5000,
-                           help="first simulator seed (default 5000, road experiment's evaluation seeds)")
+                           help="first simulator seed; episode k uses seed+k (default 5000: outside road experiment's training "
+                                "pool, seeds 5-2004)")
     behaviour.add_argument("--core", choices=["stock", "fast"], default="fast")
     behaviour.add_argument("--strip-seed", type=int, default=None, help="seed of the key-frame strip")
     behaviour.add_argument("--out", type=Path, required=True, help="directory to write into")

@@ -115,6 +115,21 @@ def test_convergence_compares_the_halves_of_the_last_fifth(tmp_path):
     assert not state.converged and state.moved == pytest.approx(0.2)
 
 
+def test_an_interrupted_extension_is_finished_on_resume_not_judged_half_trained(tmp_path):
+    from road.experiment import _resume_target
+
+    run = tmp_path / "road_s3"
+    run.mkdir()
+    assert _resume_target(run, 100_000) == 100_000  # a new run: round one's budget
+    (run / "manifest.json").write_text(json.dumps({"timesteps": 102_400}))
+    (run / "config.json").write_text(json.dumps({"total_steps": 100_000}))
+    assert _resume_target(run, 100_000) == 102_400  # round one finished: its policy's steps
+    # Round two (to 150k) was interrupted at a checkpoint: the final policy is still round one's,
+    # and the rerun must train to round two's target rather than evaluate round one's policy.
+    (run / "config.json").write_text(json.dumps({"total_steps": 150_000}))
+    assert _resume_target(run, 100_000) == 150_000
+
+
 @pytest.mark.timeout(900)  # it starts eight graphs in turn: 399 s under load 13-14
 def test_experiment_trains_in_rounds_evaluates_and_tabulates(tmp_path):
     from road.experiment import ExperimentConfig, run_experiment

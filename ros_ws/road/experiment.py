@@ -155,6 +155,21 @@ def _trained_steps(run_dir: Path) -> int:
     return int(json.loads(manifest.read_text())["timesteps"]) if manifest.exists() else 0
 
 
+def _resume_target(run_dir: Path, first_round_steps: int) -> int:
+    """The step count a run trains to when the experiment (re)starts.
+
+    At least round one's budget and what the run's final policy holds; and when a later round was
+    interrupted (its ``config.json`` asks for more steps than the final policy has), that round's
+    target, so the rerun finishes the extension instead of judging convergence on a half-trained
+    episode log while evaluating the previous round's policy.
+    """
+    target = max(first_round_steps, _trained_steps(run_dir))
+    config_path = run_dir / "config.json"
+    if config_path.exists():
+        target = max(target, int(json.loads(config_path.read_text()).get("total_steps", 0)))
+    return target
+
+
 def train_to_convergence(config: ExperimentConfig, out: Path) -> dict:
     """Train every (reward, seed) run in rounds until its success rate has settled (or max_steps).
 
@@ -167,7 +182,7 @@ def train_to_convergence(config: ExperimentConfig, out: Path) -> dict:
     from road_policy_node.curves import convergence
 
     runs = [(reward, seed) for seed in range(config.seeds) for reward in REWARD_MODES]
-    target = {run: max(config.steps, _trained_steps(out / "runs" / f"{run[0]}_s{run[1]}")) for run in runs}
+    target = {run: _resume_target(out / "runs" / f"{run[0]}_s{run[1]}", config.steps) for run in runs}
     records = {}
     while True:
         commands = []

@@ -127,3 +127,31 @@ def convergence(log: Path, fraction: float = 0.2) -> Convergence | None:
     if not earlier or not later:
         return None
     return Convergence(end, sum(earlier) / len(earlier), sum(later) / len(later), len(earlier) + len(later))
+
+
+def memory_growth(log: Path, since_pid_of: int | None = None) -> list[dict]:
+    """Per process of a run's ``memory.csv`` (see ``train.log_memory``): its first and last resident
+    memory, the steps and minutes between them, and the growth as a fraction of the first.
+
+    ``since_pid_of``: only the trainer of that pid and its children (one resumed stretch of a run);
+    None: every process the log holds, in the order they first appear.
+    """
+    if not log.exists():
+        return []
+    with log.open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    if since_pid_of is not None:
+        start = next((i for i, row in enumerate(rows) if int(row["pid"]) == since_pid_of), len(rows))
+        rows = rows[start:]
+    processes: dict[int, list[dict]] = {}
+    for row in rows:
+        processes.setdefault(int(row["pid"]), []).append(row)
+    summary = []
+    for pid, samples in processes.items():
+        first, last = samples[0], samples[-1]
+        first_mb, last_mb = float(first["resident_mb"]), float(last["resident_mb"])
+        summary.append({"pid": pid, "process": first["process"], "samples": len(samples),
+                        "first_timesteps": int(first["timesteps"]), "last_timesteps": int(last["timesteps"]),
+                        "first_mb": first_mb, "last_mb": last_mb, "growth": (last_mb - first_mb) / first_mb,
+                        "minutes": (float(last["unix_time"]) - float(first["unix_time"])) / 60.0})
+    return summary

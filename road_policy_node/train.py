@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import os
 import sys
 import time
 from contextlib import ExitStack
@@ -21,6 +22,8 @@ from pathlib import Path
 from road_runtime import atomic
 
 EPISODE_FIELDS = ["timesteps", "env", "episode", "steps", "outcome", "return", "liability_class", "verdict_source"]
+MEMORY_FIELDS = ["timesteps", "unix_time", "pid", "process", "resident_mb"]
+"""memory.csv: the resident memory of the trainer and each of its child processes at every checkpoint."""
 
 
 @dataclass
@@ -224,12 +227,34 @@ def make_callbacks(out: Path, config: TrainConfig, start_timesteps: int):
             # For people reading the run directory; resuming reads the step count inside the zip.
             atomic.write_json(out / "checkpoint.json", {"num_timesteps": self.model.num_timesteps,
                                                           "saved_at": time.strftime("%Y-%m-%dT%H:%M:%S")})
+            log_memory(out / "memory.csv", self.model.num_timesteps)
 
         def _on_training_end(self) -> None:
             self.bar.close()
             self.log.close()
 
     return TrainingProgress()
+
+
+def log_memory(path: Path, timesteps: int) -> None:
+    """Append the resident memory of this process and of each child (the simulators) to ``path``.
+
+    Appended, not rewritten: a row is a few dozen bytes, and a line lost to a crash costs one sample.
+    Growth is read per pid (a resumed run's processes are new ones), see ``curves.memory_growth``.
+    """
+    from road_runtime.processes import child_processes, resident_mb
+
+    processes = {os.getpid(): "trainer (learner, judges)", **child_processes()}
+    new = not path.exists()
+    with path.open("a", newline="") as log:
+        writer = csv.DictWriter(log, fieldnames=MEMORY_FIELDS)
+        if new:
+            writer.writeheader()
+        for pid, name in processes.items():
+            memory = resident_mb(pid)
+            if memory is not None:
+                writer.writerow({"timesteps": timesteps, "unix_time": round(time.time(), 1), "pid": pid,
+                                 "process": name, "resident_mb": round(memory, 1)})
 
 
 def learner_settings() -> None:
@@ -310,6 +335,13 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
             # The run's end is a checkpoint too: a run extended later (road experiment's rounds
             # towards convergence) continues from here rather than from the last interval.
             progress.save_checkpoint()
+            from road_policy_node.curves import memory_growth
+
+            for process in memory_growth(out / "memory.csv", since_pid_of=os.getpid()):
+                print(f"[road policy train] resident memory of {process['process']} (pid {process['pid']}): "
+                      f"{process['first_mb']:.0f} MB at step {process['first_timesteps']} -> {process['last_mb']:.0f} MB "
+                      f"at step {process['last_timesteps']} ({100 * process['growth']:+.1f} % over "
+                      f"{process['minutes']:.0f} min)", file=sys.stderr)
         fallbacks = sum(link.fallbacks for link in env.links)
     policy_path = out / "policy.pt"
     digest = save_policy(model, policy_path, {

@@ -72,7 +72,17 @@ def test_training_resumes_from_its_checkpoint_without_duplicating_episodes(tmp_p
     # Resumed on another core (the cores are equivalent): allowed, and the run's log says so.
     config.total_steps, config.core = 256, "vector"
     train(config, out, open_graph_env)
-    assert "the simulation core changes from fast to vector on resume" in capfd.readouterr().err
+    err = capfd.readouterr().err
+    assert "the simulation core changes from fast to vector on resume" in err
+    # Each stretch's resident memory: the trainer and its simulator, sampled at every checkpoint.
+    from road_policy_node.curves import memory_growth
+
+    processes = memory_growth(out / "memory.csv")
+    # One trainer (both stretches ran in this process) and a new simulator per stretch.
+    assert [p["process"].split()[0] for p in processes].count("trainer") == 1
+    assert sum("road.cli run sim" in p["process"] for p in processes) == 2, processes
+    assert all(p["first_mb"] > 10 and p["last_timesteps"] in (128, 256) for p in processes)
+    assert "resident memory of trainer (learner, judges)" in err
     assert json.loads((out / "config.json").read_text())["core"] == "vector"
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["timesteps"] == 256 and manifest["sha256"]

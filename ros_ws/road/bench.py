@@ -23,20 +23,12 @@ import sys
 import time
 
 from msgs_json.vocabulary import CORES, SCENARIOS
+from road_runtime.processes import resident_mb
 from road_sim_node.equivalence import action_sequence, interleaved_speeds
 from road_sim_node.session import SimConfig, SimSession, StepCosts
 
 SESSION_GOAL = 0.10
 """Session overhead (everything but the environment) per step, as a share of the environment's time."""
-
-
-def resident_mb(pid: int | None = None) -> float:
-    """Resident memory of a process [MB] (this one by default), from /proc."""
-    with open(f"/proc/{pid or 'self'}/status") as status:
-        for line in status:
-            if line.startswith("VmRSS:"):
-                return int(line.split()[1]) / 1024
-    return float("nan")
 
 
 def measure_session(config: SimConfig, steps: int) -> tuple[float, StepCosts]:

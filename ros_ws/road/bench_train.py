@@ -23,7 +23,7 @@ import gymnasium as gym
 import numpy as np
 
 from msgs_json.vocabulary import SCENARIOS
-from road.bench import resident_mb
+from road_runtime.processes import resident_mb
 
 GRAPH_GOAL = 0.8
 TWO_SIMS_GOAL = 1.6

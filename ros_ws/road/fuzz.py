@@ -27,6 +27,7 @@ from pathlib import Path
 from msgs_json import topics
 from road.fuzz_payloads import SENTINEL_PATTERN, PayloadMaker, categories, sentinel
 from road.graph import NodeSpec, load_graph
+from road_runtime.processes import resident_mb
 from road_runtime.resources import package_path
 
 DEFAULT_GRAPH = package_path("road", "launch", "demo.yaml")
@@ -95,17 +96,6 @@ class Row:
     sent: int = 0
     rejected: int = 0
     seconds: float = 0.0
-
-
-def resident_mb(pid: int) -> float | None:
-    """Resident memory of a process in MB (VmRSS), None once it is gone."""
-    try:
-        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-            if line.startswith("VmRSS:"):
-                return int(line.split()[1]) / 1024.0
-    except OSError:
-        return None
-    return None
 
 
 def road_topic(name: str) -> topics.Topic | None:

@@ -10,6 +10,7 @@ it: SIGTERM to all at once, one grace period shared by all, then SIGKILL for wha
 from __future__ import annotations
 
 import ctypes
+import os
 import signal
 import subprocess
 import time
@@ -59,3 +60,37 @@ def stop_children(children: Iterable[subprocess.Popen], grace_s: float,
                 on_kill(child)
             child.kill()
             child.wait()
+
+
+def resident_mb(pid: int | None = None) -> float | None:
+    """Resident memory of a process [MB] (VmRSS; this process by default), None once it is gone."""
+    try:
+        with open(f"/proc/{pid or 'self'}/status") as status:
+            for line in status:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) / 1024.0
+    except OSError:
+        return None
+    return None
+
+
+def child_processes(parent: int | None = None) -> dict[int, str]:
+    """The running children of a process (this one by default): pid -> the command line's first
+    words, as ``ps`` would show it. Read from /proc, so it sees children started by any library."""
+    parent = parent or os.getpid()
+    children = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as stat:
+                # The command name is in parentheses and may hold spaces: the parent pid follows its ")".
+                ppid = int(stat.read().rsplit(")", 1)[1].split()[1])
+            if ppid != parent:
+                continue
+            with open(f"/proc/{entry}/cmdline", "rb") as cmdline:
+                words = [word.decode(errors="replace") for word in cmdline.read().split(b"\0") if word]
+        except (OSError, IndexError, ValueError):
+            continue  # it ended while we looked
+        children[int(entry)] = " ".join(words[:6])
+    return children

@@ -14,7 +14,10 @@ message on ``road/observation`` stays highway-env's table):
 - presence, absolute position and velocity, heading as cos/sin: where on the map it is, which
   arm it is on and where it is going (priority at the intersection is a property of the road);
 - position and velocity relative to the ego, rotated into the ego's heading frame: ahead/behind,
-  left/right and closing speed read the same on every arm.
+  left/right and closing speed read the same on every arm;
+- any further columns of the table as they are, and when it has highway-env's destination
+  direction (cos_d, sin_d: the ego's route, the others' turn signals) that direction in the ego's
+  frame too. Today's observation has none (``road_sim_node.envs.KINEMATICS_OBSERVATION``).
 
 The ego's own token is the query; keys and values come from every present vehicle, the ego
 included (an empty junction then attends to the ego itself). The attended vector and the ego's
@@ -33,7 +36,18 @@ POLICY_NETS = ("attention", "mlp")
 REQUIRED_FEATURES = ("presence", "x", "y", "vx", "vy", "cos_h", "sin_h")
 """The Kinematics columns the extractor reads (road_sim_node.envs.KINEMATICS_OBSERVATION)."""
 TOKEN_SIZE = 11
-"""presence, x, y, vx, vy, cos_h, sin_h, and ego-frame dx, dy, dvx, dvy."""
+"""presence, x, y, vx, vy, cos_h, sin_h, and ego-frame dx, dy, dvx, dvy (the required features)."""
+DESTINATION_FEATURES = ("cos_d", "sin_d")
+"""highway-env's direction from a vehicle to the end of its route: the ego's own route and, with
+``observe_intentions``, the other vehicles' turn signals. When the table has both, the token also
+holds that direction in the ego's heading frame (towards the ego's front / left)."""
+
+
+def token_size(features: list[str]) -> int:
+    """Length of a vehicle's token for a table with these columns: the required features and their
+    ego-frame differences, every further column as it is, and the ego-frame destination direction."""
+    extra = [name for name in features if name not in REQUIRED_FEATURES]
+    return TOKEN_SIZE + len(extra) + (2 if set(DESTINATION_FEATURES) <= set(features) else 0)
 
 
 def vehicle_tokens(table: torch.Tensor, features: list[str]) -> tuple[torch.Tensor, torch.Tensor]:
@@ -44,8 +58,9 @@ def vehicle_tokens(table: torch.Tensor, features: list[str]) -> tuple[torch.Tens
     same as rotating metres and normalising afterwards. Written as a few whole-table operations
     (a policy step runs it at batch 1, where each tensor operation costs more than its arithmetic).
     """
-    order = [features.index(name) for name in REQUIRED_FEATURES]
-    base = table if order == list(range(len(REQUIRED_FEATURES))) and table.shape[-1] == len(order) else table[..., order]
+    extra = [name for name in features if name not in REQUIRED_FEATURES]
+    order = [features.index(name) for name in (*REQUIRED_FEATURES, *extra)]
+    base = table if order == list(range(table.shape[-1])) else table[..., order]
     ego = base[:, :1]
     relative = base[..., 1:5] - ego[..., 1:5]  # dx, dy, dvx, dvy
     along, across = relative[..., 0::2], relative[..., 1::2]  # (dx, dvx), (dy, dvy)
@@ -53,7 +68,13 @@ def vehicle_tokens(table: torch.Tensor, features: list[str]) -> tuple[torch.Tens
     forward, left = along * cos_e + across * sin_e, -along * sin_e + across * cos_e
     ego_frame = torch.stack([forward, left], dim=-1).flatten(-2)  # forward, left, closing forward, closing left
     presence = torch.cat([torch.ones_like(base[:, :1, 0], dtype=torch.bool), base[:, 1:, 0] > 0.5], dim=1)
-    tokens = torch.cat([base, ego_frame], dim=-1)
+    parts = [base, ego_frame]
+    if set(DESTINATION_FEATURES) <= set(extra):
+        cos_d = base[..., len(REQUIRED_FEATURES) + extra.index("cos_d")]
+        sin_d = base[..., len(REQUIRED_FEATURES) + extra.index("sin_d")]
+        parts.append(torch.stack([cos_d * cos_e[..., 0] + sin_d * sin_e[..., 0],
+                                  -cos_d * sin_e[..., 0] + sin_d * cos_e[..., 0]], dim=-1))
+    tokens = torch.cat(parts, dim=-1)
     return tokens * presence.unsqueeze(-1), presence
 
 
@@ -72,7 +93,7 @@ class EgoAttentionExtractor(BaseFeaturesExtractor):
             raise ValueError(f"embed_dim {embed_dim} is not divisible by heads {heads}")
         super().__init__(observation_space, features_dim)
         self.vehicles, self.features = int(vehicles), list(features)
-        self.encoder = nn.Sequential(nn.Linear(TOKEN_SIZE, embed_dim), nn.ReLU(), nn.Linear(embed_dim, embed_dim), nn.ReLU())
+        self.encoder = nn.Sequential(nn.Linear(token_size(self.features), embed_dim), nn.ReLU(), nn.Linear(embed_dim, embed_dim), nn.ReLU())
         self.attention = nn.MultiheadAttention(embed_dim, heads, batch_first=True)
         self.decoder = nn.Sequential(nn.Linear(embed_dim, features_dim), nn.ReLU())
 

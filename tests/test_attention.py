@@ -55,6 +55,24 @@ def test_ego_frame_coordinates_read_the_same_on_every_arm():
         np.testing.assert_allclose(tok, [0.1, 0.0, -0.5, 0.0], atol=1e-6)
 
 
+def test_destination_columns_reach_the_tokens_in_the_ego_frame():
+    # The ego heading north (+y) whose route ends to its left (-x): the destination direction reads
+    # (forward 0, left 1) in its frame, and a turn signal changes what the network computes.
+    features = [*FEATURES, "cos_d", "sin_d"]
+    rows = np.zeros((VEHICLES, len(features)), dtype=np.float32)
+    rows[0] = [1.0, 0.0, 0.0, 0.0, 0.4, 0.0, 1.0, -1.0, 0.0]
+    rows[1] = [1.0, 0.1, 0.1, -0.4, 0.0, -1.0, 0.0, 0.0, 0.0]
+    tokens, _ = vehicle_tokens(torch.as_tensor(rows)[None], features)
+    assert tokens.shape[-1] == 11 + 2 + 2
+    np.testing.assert_allclose(tokens[0, 0, -2:].numpy(), [0.0, 1.0], atol=1e-6)
+    torch.manual_seed(0)
+    space = gym.spaces.Box(-np.inf, np.inf, (VEHICLES * len(features),), np.float32)
+    net = EgoAttentionExtractor(space, VEHICLES, features).eval()
+    signalling = rows.copy()
+    signalling[1, -2:] = [0.0, -1.0]  # the other car's route now turns
+    assert not torch.allclose(features_of(net, [rows]), features_of(net, [signalling]))
+
+
 def test_empty_rows_and_row_order_do_not_change_the_features():
     net = extractor()
     ego = (0.0, -0.2, 0.0, 0.4, np.pi / 2)

@@ -19,8 +19,11 @@ from highway_env.vehicle.kinematics import Vehicle
 
 from road_sim_node.fast_core.vehicles import FastMDPVehicle
 
-DIRECT_FEATURES = frozenset({"presence", "x", "y", "vx", "vy", "heading", "cos_h", "sin_h"})
-"""Features read straight from a vehicle's state (the others need ``Vehicle.to_dict``)."""
+DIRECT_FEATURES = frozenset({"presence", "x", "y", "vx", "vy", "heading", "cos_h", "sin_h", "cos_d", "sin_d"})
+"""Features computed here as ``Vehicle.to_dict`` computes them (the others fall back to it)."""
+DESTINATION_FEATURES = ("cos_d", "sin_d")
+"""The direction to the end of a vehicle's route: always in the ego's row, in the others' rows
+only with ``observe_intentions`` (their turn signals), zeros otherwise, as in ``to_dict``."""
 RELATIVE_FEATURES = ("x", "y", "vx", "vy")
 """Features that ``to_dict`` makes relative to an origin vehicle."""
 
@@ -41,6 +44,26 @@ def _direct_row(vehicle) -> dict:
     }
 
 
+def destination_direction(vehicle, position: np.ndarray) -> np.ndarray:
+    """``Vehicle.destination_direction`` with the vehicle at ``position`` (the vector core passes
+    its state matrix's), the same arithmetic: the unit vector to the end of the route's last lane."""
+    route = getattr(vehicle, "route", None)
+    if not route:
+        return np.zeros((2,))  # stock: the destination is the position itself
+    last = route[-1] if route[-1][-1] is not None else (*route[-1][:-1], 0)
+    lane = vehicle.road.network.get_lane(last)
+    delta = lane.position(lane.length, 0) - position
+    if (delta != 0).any():
+        return delta / np.linalg.norm(delta)
+    return np.zeros((2,))
+
+
+def _add_destination(row: dict, vehicle, observed: bool) -> dict:
+    direction = destination_direction(vehicle, vehicle.position) if observed else (0, 0)
+    row["cos_d"], row["sin_d"] = direction[0], direction[1]
+    return row
+
+
 class FastKinematicObservation(KinematicObservation):
     def observe(self) -> np.ndarray:
         if not self.env.road:
@@ -51,7 +74,8 @@ class FastKinematicObservation(KinematicObservation):
         ):
             return super().observe()
         ego = self.observer_vehicle
-        rows = [_direct_row(ego)]
+        destinations = not set(DESTINATION_FEATURES).isdisjoint(features)
+        rows = [_add_destination(_direct_row(ego), ego, True) if destinations else _direct_row(ego)]
         close_vehicles = self.env.road.close_objects_to(
             ego,
             self.env.PERCEPTION_DISTANCE,
@@ -66,6 +90,8 @@ class FastKinematicObservation(KinematicObservation):
             origin = None if self.absolute else rows[0]
             for v in close_vehicles[-self.vehicles_count + 1:]:
                 row = _direct_row(v)
+                if destinations:
+                    _add_destination(row, v, self.observe_intentions)
                 if origin is not None:
                     for key in RELATIVE_FEATURES:
                         row[key] -= origin[key]

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from road_sim_node.fast_core.observation import DIRECT_FEATURES, FastKinematicObservation
+from road_sim_node.fast_core.observation import (DESTINATION_FEATURES, DIRECT_FEATURES, FastKinematicObservation,
+                                                 destination_direction)
 from road_sim_node.vector_core import kernels as k
 
 
@@ -35,6 +36,12 @@ class VectorKinematicObservation(FastKinematicObservation):
             "presence": np.ones(rows.size), "x": state[rows, k.S_X], "y": state[rows, k.S_Y],
             "vx": speed * cos_h, "vy": speed * sin_h, "heading": heading, "cos_h": cos_h, "sin_h": sin_h,
         }
+        if not set(DESTINATION_FEATURES).isdisjoint(features):
+            directions = np.zeros((rows.size, 2))
+            for index, row in enumerate(rows):
+                if index == 0 or self.observe_intentions:  # the ego's own route; the others' turn signals
+                    directions[index] = destination_direction(vehicles[row], state[row, [k.S_X, k.S_Y]])
+            columns["cos_d"], columns["sin_d"] = directions[:, 0], directions[:, 1]
         values = np.stack([columns[f] for f in features], axis=1)
         if not self.absolute:
             for f in ("x", "y", "vx", "vy"):

@@ -76,7 +76,7 @@ def resident_mb(pid: int | None = None) -> float | None:
 
 def child_processes(parent: int | None = None) -> dict[int, str]:
     """The running children of a process (this one by default): pid -> the command line's first
-    words, as ``ps`` would show it. Read from /proc, so it sees children started by any library."""
+    words (the program's name without its directory). Read from /proc, so it sees children started by any library."""
     parent = parent or os.getpid()
     children = {}
     for entry in os.listdir("/proc"):
@@ -92,5 +92,7 @@ def child_processes(parent: int | None = None) -> dict[int, str]:
                 words = [word.decode(errors="replace") for word in cmdline.read().split(b"\0") if word]
         except (OSError, IndexError, ValueError):
             continue  # it ended while we looked
-        children[int(entry)] = " ".join(words[:6])
+        if words:
+            words[0] = os.path.basename(words[0])  # "python", not the interpreter's path on this machine
+        children[int(entry)] = " ".join(words[:7])
     return children

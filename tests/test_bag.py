@@ -123,3 +123,41 @@ def test_record_info_play_round_trip_keeps_every_message_in_order_with_its_timin
             recorder.kill()
         executor.shutdown()
         node.destroy_node()
+
+
+def test_with_use_sim_time_the_recorder_logs_messages_at_the_graphs_clock(ros_context, tmp_path):
+    import rclpy.node
+    from builtin_interfaces.msg import Time
+
+    topic, count = "/road_bag_sim_time/chatter", 5
+    node = rclpy.node.Node("road_bag_sim_time", context=ros_context)
+    clock = node.create_publisher(Clock, "/clock", 10)
+    publisher = node.create_publisher(String, topic, 10)
+    executor = make_executor(ros_context)
+    executor.add_node(node)
+    bag = tmp_path / "sim_time.mcap"
+    recorder = subprocess.Popen([*ROAD, "bag", "record", topic, "-o", str(bag), "--duration", "30", "--use-sim-time"],
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while (publisher.get_subscription_count() == 0 or clock.get_subscription_count() == 0) and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        assert publisher.get_subscription_count() == 1 and clock.get_subscription_count() >= 1, "the recorder never subscribed"
+        time.sleep(0.5)
+        for index in range(count):  # simulated time 1000 s, 1002 s, ...: far from the wall clock
+            for _ in range(3):
+                clock.publish(Clock(clock=Time(sec=1000 + 2 * index)))
+                time.sleep(0.05)
+            publisher.publish(String(data=f"message {index}"))
+            time.sleep(0.1)
+        time.sleep(0.5)
+        recorder.send_signal(2)
+        output, _ = recorder.communicate(timeout=30)
+        assert recorder.returncode == 0 and f"{count} message(s) on 1 topic(s)" in output, output
+        logged = [m.log_time_ns / 1e9 for m in read_bag(bag)]
+        assert logged == pytest.approx([1000 + 2 * index for index in range(count)], abs=1e-6), logged
+    finally:
+        if recorder.poll() is None:
+            recorder.kill()
+        executor.shutdown()
+        node.destroy_node()

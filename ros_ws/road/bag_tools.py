@@ -95,7 +95,9 @@ class BagRecorder(Node):
         self.subscribed[name] = type_name
 
 
-def cmd_record(topic_names: list[str], output: str, duration_s: float) -> int:
+def cmd_record(topic_names: list[str], output: str, duration_s: float, use_sim_time: bool = False) -> int:
+    from rclpy.parameter import Parameter
+
     from road.launch import stop_on_signals
     from road.topic_tools import TopicTool
 
@@ -103,7 +105,10 @@ def cmd_record(topic_names: list[str], output: str, duration_s: float) -> int:
     topics_recorded = 0
     try:
         with TopicTool("road_bag_record") as tool:
-            recorder = BagRecorder(writer, topic_names, context=tool.context)
+            # use_sim_time: messages are logged at the graph's /clock (0 until the first /clock
+            # message), as `ros2 bag record --use-sim-time` logs them; --duration stays wall-clock.
+            recorder = BagRecorder(writer, topic_names, context=tool.context,
+                                   parameter_overrides=[Parameter("use_sim_time", value=use_sim_time)])
             tool.executor.add_node(recorder)
             print(f"road bag record: recording {'every topic' if not topic_names else ', '.join(sorted(recorder.wanted))} "
                   f"to {output} (Ctrl-C stops)", file=sys.stderr, flush=True)
@@ -185,7 +190,10 @@ def register(sub) -> None:
     record.add_argument("topics", nargs="*", help="topics to record (default: every topic, as they appear)")
     record.add_argument("-o", "--output", required=True, help="bag file to write, e.g. runs/graph.mcap")
     record.add_argument("--duration", type=float, default=0, help="stop after this many seconds (default: Ctrl-C)")
-    record.set_defaults(func=lambda args: cmd_record(args.topics, args.output, args.duration))
+    record.add_argument("--use-sim-time", action="store_true",
+                        help="log each message at the simulated time of /clock (the simulator's) instead of the "
+                             "wall clock, so the bag replays in simulated time")
+    record.set_defaults(func=lambda args: cmd_record(args.topics, args.output, args.duration, args.use_sim_time))
     info = verbs.add_parser("info", help="what a bag holds: duration, topics, types, message counts")
     info.add_argument("file")
     info.set_defaults(func=lambda args: cmd_info(args.file))

@@ -79,13 +79,15 @@ class TrainConfig:
     """Traffic density of the simulators."""
     duration: float = 0.0
     """Episode length [s] of the simulators; 0: the scenario's own (SimConfig.duration)."""
+    ego_origin: str = "south"
+    """Intersection: the arm the ego starts on, or random per episode (SimConfig.ego_origin)."""
     kg_uri: str = ""
     """Rule backend's knowledge graph: '' embedded FalkorDB, bolt://..., or 'memory' (no server; for
     several training processes at once, since the embedded server's directory has one owner)."""
 
     def validate(self) -> None:
         """ValueError naming the first field out of its range."""
-        from msgs_json.vocabulary import CORES, JUDGE_BACKENDS, SCENARIOS
+        from msgs_json.vocabulary import CORES, INTERSECTION_ARMS, JUDGE_BACKENDS, SCENARIOS
         from road_policy_node.attention import POLICY_NETS
         from road_policy_node.reward import REWARD_MODES
         from road_sim_node.session import check_fields, duration_check
@@ -108,6 +110,7 @@ class TrainConfig:
             (self.verdict_timeout_s > 0, "verdict_timeout_s", "> 0"),
             (0.0 < self.density <= 3.0, "density", "in (0, 3]"),
             duration_check(self),
+            (self.ego_origin in (*INTERSECTION_ARMS, "random"), "ego_origin", f"{', '.join(INTERSECTION_ARMS)} or random"),
             (self.seed >= 0 and self.seed_pool >= 0 and self.seed_pool_start >= 0, "seed", "seed, seed_pool and seed_pool_start >= 0"),
             (all(isinstance(width, int) and width >= 1 for width in self.net_arch), "net_arch", "positive layer widths"),
         ]
@@ -347,7 +350,7 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
     digest = save_policy(model, policy_path, {
         "scenario": config.scenario, "reward": config.reward, "seed": config.seed,
         "timesteps": int(model.num_timesteps), "judge_backend": backend, "judge_fallbacks": fallbacks,
-        "command": command, "duration": config.duration,
+        "command": command, "duration": config.duration, "ego_origin": config.ego_origin,
     })
     atomic.write_json(out / "manifest.json", {"policy": policy_path.name, "sha256": digest, "command": command,
                                                "config": asdict(config),

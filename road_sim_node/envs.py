@@ -124,9 +124,9 @@ class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
 
     def _make_vehicles(self, n_vehicles: int = 10) -> None:
         super()._make_vehicles(n_vehicles)
-        turn = self._place_ego(self.config["ego_origin"], self.config["ego_turn"])
+        origin, turn = self._place_ego(self.config["ego_origin"], self.config["ego_turn"])
         if self.config["ego_lead"]:
-            self._place_lead(self.config["ego_origin"], turn)
+            self._place_lead(origin, turn)
 
     def _place_lead(self, origin: str, ego_turn: str) -> None:
         """Put a crawling right-turner just inside the junction ahead of an ego going straight or left.
@@ -156,10 +156,13 @@ class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
                               if v is ego or np.linalg.norm(v.position - lead.position) >= 12]
         self.road.vehicles.append(lead)
 
-    def _place_ego(self, origin: str, turn: str) -> str:
-        """Move the ego highway-env put on the south arm to ``origin`` and route it for ``turn``."""
-        if origin not in INTERSECTION_ARMS:
-            raise ValueError(f"ego_origin must be one of {INTERSECTION_ARMS}, got {origin!r}")
+    def _place_ego(self, origin: str, turn: str) -> tuple[str, str]:
+        """Move the ego highway-env put on the south arm to ``origin`` and route it for ``turn``;
+        returns the (origin, turn) it got, each drawn from the episode's generator when "random"."""
+        if origin == "random":  # on the major road (west, east) the ego has the right of way over the minor
+            origin = INTERSECTION_ARMS[int(self.np_random.integers(0, len(INTERSECTION_ARMS)))]
+        elif origin not in INTERSECTION_ARMS:
+            raise ValueError(f"ego_origin must be one of {INTERSECTION_ARMS} or random, got {origin!r}")
         if turn == "random":
             turn = ROUTE_TURNS[int(self.np_random.integers(0, len(ROUTE_TURNS)))]
         elif turn not in ROUTE_TURNS:
@@ -180,7 +183,7 @@ class RoadIntersectionEnv(ObservedEnvMixin, IntersectionEnv):
                 if v is ego or np.linalg.norm(v.position - ego.position) >= 20
             ]
         ego.plan_route_to(geometry.intersection_destination_node(origin, turn))
-        return turn
+        return origin, turn
 
 
 class RoadRoundaboutEnv(ObservedEnvMixin, RoundaboutEnv):

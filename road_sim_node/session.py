@@ -35,7 +35,8 @@ class SimConfig:
     seed_pool_start: int = 5
     """First seed of the pool."""
     ego_origin: str = "south"
-    """Intersection: arm the ego starts on (south | west | north | east)."""
+    """Intersection: arm the ego starts on (south | west | north | east | random: drawn per episode).
+    South and north are the minor road; from west or east the ego has the right of way."""
     ego_turn: str = "random"
     """Intersection: left | straight | right | random (drawn per episode)."""
     ego_lead: bool = False
@@ -67,7 +68,7 @@ class SimConfig:
     def validate(self) -> None:
         checks = [
             (self.scenario in SCENARIOS, "scenario", f"one of {SCENARIOS}"),
-            (self.ego_origin in INTERSECTION_ARMS, "ego_origin", f"one of {INTERSECTION_ARMS}"),
+            (self.ego_origin in (*INTERSECTION_ARMS, "random"), "ego_origin", f"{', '.join(INTERSECTION_ARMS)} or random"),
             (self.ego_turn in (*ROUTE_TURNS, "random"), "ego_turn", f"{', '.join(ROUTE_TURNS)} or random"),
             (self.ego_exit in ROUNDABOUT_EXITS, "ego_exit", f"{', '.join(ROUNDABOUT_EXITS[:-1])} or {ROUNDABOUT_EXITS[-1]}"),
             (isinstance(self.ego_lead, bool), "ego_lead", "true or false"),

@@ -315,3 +315,23 @@ def test_duration_sets_when_an_ego_that_waits_times_out(duration, expected_steps
     assert result.episode_end["steps"] == expected_steps
     with pytest.raises(ValueError, match="duration=1.0"):
         SimConfig(duration=1.0).validate()
+
+
+@pytest.mark.parametrize("core", ["stock", "vector"])
+def test_a_random_ego_origin_is_drawn_per_episode_and_the_collision_names_it(core):
+    from road_sim_node import geometry
+
+    session = SimSession(SimConfig(scenario="intersection", seed=5, ego_origin="random", core=core, frame_every=0))
+    origins = []
+    for episode in range(16):
+        session.reset(episode, frame=False)
+        ego = session.env.vehicle
+        origins.append(geometry.arm("intersection", ego.lane_index[0]))
+        # Routed from where it stands: the first lane of its route starts on its own arm.
+        assert geometry.arm("intersection", ego.route[0][0]) == origins[-1]
+    assert set(origins) == set(geometry.INTERSECTION_ARMS), origins  # 16 draws cover the four arms
+    again = SimSession(SimConfig(scenario="intersection", seed=5, ego_origin="random", core=core, frame_every=0))
+    assert [geometry.arm("intersection", again.reset(e, frame=False) and again.env.vehicle.lane_index[0])
+            for e in range(16)] == origins  # the same seeds draw the same arms
+    with pytest.raises(ValueError, match="ego_origin='up'"):
+        SimSession(SimConfig(scenario="intersection", ego_origin="up"))

@@ -92,7 +92,8 @@ class _Actor:
 
 
 def evaluate(policy: str, scenario: str, episodes: int, seed: int = 1000, sims: int = 2, backend: str = "auto",
-             core: str = "stock", progress: bool = True, kg_uri: str = "", duration: float = 0.0) -> EvaluationResult:
+             core: str = "stock", progress: bool = True, kg_uri: str = "", duration: float = 0.0,
+             ego_origin: str | None = None) -> EvaluationResult:
     """Run ``episodes`` episodes (split over ``sims`` simulators) and count outcomes and verdicts."""
     from road.training_graph import SimulatorProcesses, build_graph_env
     from road_policy_node.train import TrainConfig
@@ -106,10 +107,12 @@ def evaluate(policy: str, scenario: str, episodes: int, seed: int = 1000, sims: 
     if actor.loaded is not None and not duration:
         # Evaluated on the episode length it was trained on (files before the setting: the scenario's).
         duration = float(actor.loaded.metadata.get("duration", 0.0))
+    if ego_origin is None:  # likewise the ego's arm (before the setting: south, highway-env's)
+        ego_origin = str(actor.loaded.metadata.get("ego_origin", "south")) if actor.loaded is not None else "south"
     sims = max(1, min(sims, episodes))
     quota = [episodes // sims + (1 if i < episodes % sims else 0) for i in range(sims)]
     config = TrainConfig(scenario=scenario, seed=seed, sims=sims, backend=backend, core=core, kg_uri=kg_uri,
-                         duration=duration)
+                         duration=duration, ego_origin=ego_origin)
     result = EvaluationResult(scenario, policy)
     if actor.loaded is not None:
         result.policy_timesteps = actor.loaded.metadata.get("timesteps")

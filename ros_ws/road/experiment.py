@@ -116,6 +116,9 @@ class ExperimentConfig:
     """Attention: one extractor for policy and value (SB3's default) instead of one each."""
     duration: float = 0.0
     """Episode length [s] in training and evaluation; 0: the scenario's own (an ablation knob)."""
+    ego_origin: str = "south"
+    """Intersection: the ego's arm in training and evaluation, or random per episode (an ablation:
+    from the major road the ego has the right of way, so more of its crashes are another's fault)."""
     eval_seed: int = 5000
     """Base seed of the evaluation's episodes (32-bit seeds; outside the pool, see SimConfig.seed_pool)."""
     validation_seed: int = 7000
@@ -146,7 +149,7 @@ def _train_command(config: ExperimentConfig, reward: str, seed: int, steps: int,
             "--seed", str(seed), "--total-steps", str(steps), "--sims", str(config.sims), "--core", config.core,
             "--backend", config.backend, "--n-steps", str(config.n_steps), "--policy-net", config.policy_net,
             "--seed-pool", str(config.seed_pool), "--seed-pool-start", str(config.seed_pool_start),
-            "--duration", str(config.duration), "--out", str(run_dir), *(["--shared-extractor"] if config.share_extractor else []),
+            "--duration", str(config.duration), "--ego-origin", config.ego_origin, "--out", str(run_dir), *(["--shared-extractor"] if config.share_extractor else []),
             "--kg-uri", _kg_uri(config)]
 
 
@@ -213,7 +216,7 @@ def train_to_convergence(config: ExperimentConfig, out: Path) -> dict:
 def _evaluate_command(config: ExperimentConfig, run_dir: Path, seed: int, episodes: int, output: Path) -> list[str]:
     return [sys.executable, "-m", "road.cli", "evaluate", "--policy", str(run_dir / "policy.pt"),
             "--scenario", config.scenario, "--episodes", str(episodes), "--seed", str(seed), "--sims", str(config.sims),
-            "--core", config.core, "--backend", config.backend, "--duration", str(config.duration), "--json",
+            "--core", config.core, "--backend", config.backend, "--duration", str(config.duration), "--ego-origin", config.ego_origin, "--json",
             "--kg-uri", _kg_uri(config), "--output", str(output)]
 
 

@@ -7,10 +7,13 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
-from msgs_json.vocabulary import CORES, JUDGE_BACKENDS, SCENARIOS
+from msgs_json.vocabulary import CORES, INTERSECTION_ARMS, JUDGE_BACKENDS, SCENARIOS
 from road_policy_node.reward import REWARD_MODES
 
 DURATION_HELP = "episode length [s] before a timeout; 0: the scenario's own (intersection 13 s, roundabout 20 s)"
+EGO_ORIGINS = (*INTERSECTION_ARMS, "random")
+EGO_ORIGIN_HELP = ("intersection: the arm the ego starts on, or random per episode (south, the default, and north are "
+                   "the minor road; from west or east the ego has the right of way)")
 
 
 def _train_args(parser) -> None:
@@ -44,6 +47,7 @@ def _train_args(parser) -> None:
                         help=f"entropy bonus in PPO's loss (default {defaults.ent_coef})")
     parser.add_argument("--checkpoint-every", type=int, default=defaults.checkpoint_every)
     parser.add_argument("--duration", type=float, default=defaults.duration, help=DURATION_HELP)
+    parser.add_argument("--ego-origin", choices=EGO_ORIGINS, default=defaults.ego_origin, help=EGO_ORIGIN_HELP)
     parser.add_argument("--kg-uri", default=defaults.kg_uri,
                         help="rule backend's KG: '' embedded FalkorDB (default), bolt://..., or memory")
     parser.add_argument("--out", type=Path, required=True, help="run directory (re-use it to resume)")
@@ -107,7 +111,7 @@ def cmd_evaluate(args) -> int:
 
     result = evaluate(args.policy, args.scenario, args.episodes, seed=args.seed, sims=args.sims,
                       backend=args.backend, core=args.core, progress=not args.json, kg_uri=args.kg_uri,
-                      duration=args.duration)
+                      duration=args.duration, ego_origin=args.ego_origin)
     print_result(result, args.json)
     if args.output:
         from road_runtime import atomic
@@ -202,6 +206,9 @@ def register(subparsers) -> None:
     evaluate.add_argument("--duration", type=float, default=0.0,
                           help="episode length [s] before a timeout (default: the one the policy file was trained "
                                "with; 0 there: the scenario's own, intersection 13 s, roundabout 20 s)")
+    evaluate.add_argument("--ego-origin", choices=EGO_ORIGINS, default=None,
+                          help="intersection: the ego's arm (default: the one the policy file was trained with; "
+                               "south for files from before the setting)")
     evaluate.add_argument("--json", action="store_true", help="print the result as JSON")
     evaluate.add_argument("--output", help="also write the result as JSON to this file")
     evaluate.set_defaults(func=cmd_evaluate)
@@ -241,6 +248,8 @@ def register(subparsers) -> None:
                             help="attention: one extractor for the policy and the value head (SB3's default)")
     experiment.add_argument("--duration", type=float, default=paper.duration,
                             help=DURATION_HELP + "; an ablation: Table 3 has none")
+    experiment.add_argument("--ego-origin", choices=EGO_ORIGINS, default=paper.ego_origin,
+                            help=EGO_ORIGIN_HELP + " in training and evaluation; an ablation: the paper's ego is on the minor road")
     experiment.add_argument("--eval-seed", type=int, default=paper.eval_seed, help="base seed of the evaluation episodes")
     experiment.add_argument("--validation-seed", type=int, default=paper.validation_seed,
                             help="base seed of the validation episodes that choose the shipped seed")

@@ -42,7 +42,7 @@ class SimulatorProcesses:
         for index, namespace in enumerate(self.namespaces):
             # frame_every 0: the judge needs only the impact frames, which are always drawn.
             params = {"scenario": config.scenario, "seed": config.seed * 100 + index, "core": config.core,
-                      "density": config.density, "duration": config.duration, "seed_pool": config.seed_pool,
+                      "density": config.density, "duration": config.duration, "ego_origin": config.ego_origin, "seed_pool": config.seed_pool,
                       "seed_pool_start": config.seed_pool_start, "run_id": f"{run_name}.sim{index}", "frame_every": 0,
                       **(extra_params or {})}
             spec = NodeSpec("sim", "road_sim", namespace, params)

@@ -85,7 +85,6 @@ class SimLink:
         self.gate.subscribe(topics.COLLISION, self._on_collision)
         self.collisions: dict[str, dict] = {}
         self.fallbacks = 0
-        self.crash_verdicts: list[dict] = []
 
     def _on_collision(self, collision: dict) -> None:
         self.collisions[collision["collision_id"]] = collision
@@ -132,7 +131,6 @@ class SimLink:
     def _crash_liability(self, collision_id: str | None) -> tuple[float | None, dict | None, str]:
         verdict = self.client.verdicts.get(collision_id)
         if verdict is not None and verdict["error"] is None:
-            self.crash_verdicts.append(verdict)
             return verdict["liability_ratio"], verdict, "judge"
         if self.reward.mode == "baseline":
             return None, verdict, "baseline"

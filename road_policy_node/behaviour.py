@@ -318,12 +318,13 @@ def _run_policy_episode(session, actor, seed: int, episode: int = 0, on_step=Non
 
 
 def measure(policies: dict, scenario: str, episodes: int, seed: int, core: str = "fast", progress: bool = True,
-            duration: float = 0.0) -> dict:
+            duration: float = 0.0, ego_origin: str = "south") -> dict:
     """Run every labelled policy on the same ``episodes`` seeds from ``seed``; per-episode records."""
     from road_runtime.progress import progress_over
     from road_sim_node.session import SimConfig, SimSession
 
-    session = SimSession(SimConfig(scenario=scenario, core=core, duration=duration, frame_every=0))  # no frames used
+    session = SimSession(SimConfig(scenario=scenario, core=core, duration=duration, ego_origin=ego_origin,
+                                   frame_every=0))  # no frames used
     results = {}
     for label, path in policies.items():
         actor = _policy_actor(path, scenario)
@@ -343,14 +344,15 @@ def strip_seed(results: dict) -> int:
     return results[labels[0]][0].seed
 
 
-def key_frame_strip(policies: dict, scenario: str, seed: int, core: str = "fast", duration: float = 0.0) -> np.ndarray:
+def key_frame_strip(policies: dict, scenario: str, seed: int, core: str = "fast", duration: float = 0.0,
+                    ego_origin: str = "south") -> np.ndarray:
     """One row of BEV frames per policy on the same seed: evenly spaced steps and the last one
     (the impact frame after a crash), labelled with the step and the outcome (rgb8)."""
     import cv2
 
     from road_sim_node.session import SimConfig, SimSession
 
-    session = SimSession(SimConfig(scenario=scenario, core=core, duration=duration))
+    session = SimSession(SimConfig(scenario=scenario, core=core, duration=duration, ego_origin=ego_origin))
     rows = []
     for label, path in policies.items():
         frames = []
@@ -455,7 +457,8 @@ def plot(scenario: str, summaries: dict, results: dict, path) -> None:
 
 
 def write_report(policies: dict, scenario: str, episodes: int, seed: int, out, core: str = "fast",
-                 strip_at: int | None = None, progress: bool = True, duration: float = 0.0) -> list:
+                 strip_at: int | None = None, progress: bool = True, duration: float = 0.0,
+                 ego_origin: str = "south") -> list:
     """Measure, then write ``behaviour_<scenario>.{json,md,png}`` and a key-frame strip into ``out``."""
     from pathlib import Path
 
@@ -469,12 +472,13 @@ def write_report(policies: dict, scenario: str, episodes: int, seed: int, out, c
         raise ValueError(f"policy file(s) {', '.join(missing)} do not exist")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    results = measure(policies, scenario, episodes, seed, core=core, progress=progress, duration=duration)
+    results = measure(policies, scenario, episodes, seed, core=core, progress=progress, duration=duration,
+                      ego_origin=ego_origin)
     summaries = {label: summarise(episodes_) for label, episodes_ in results.items()}
     stem = out / f"behaviour_{scenario}"
     atomic.write_json(stem.with_suffix(".json"), {
         "scenario": scenario, "seed": seed, "episodes": episodes, "core": core, "duration": duration,
-        "policies": {label: str(path) for label, path in policies.items()},
+        "ego_origin": ego_origin, "policies": {label: str(path) for label, path in policies.items()},
         "thresholds_m": {"path_overlap": PATH_OVERLAP_M, "reach": REACH_M, "ring_reach": RING_REACH_M,
                          "encounter": ENCOUNTER_M},
         "summary": summaries,
@@ -484,5 +488,5 @@ def write_report(policies: dict, scenario: str, episodes: int, seed: int, out, c
     plot(scenario, summaries, results, stem.with_suffix(".png"))
     chosen = strip_at if strip_at is not None else strip_seed(results)
     strip = out / f"strip_{scenario}_seed{chosen}.png"
-    write_png(key_frame_strip(policies, scenario, chosen, core=core, duration=duration), strip)
+    write_png(key_frame_strip(policies, scenario, chosen, core=core, duration=duration, ego_origin=ego_origin), strip)
     return [stem.with_suffix(".json"), stem.with_suffix(".md"), stem.with_suffix(".png"), strip]

@@ -75,7 +75,7 @@ def summarise(records: list[SeedHindsight]) -> dict:
 
 
 def write_report(scenario: str, episodes: int, seed: int, out, core: str = "fast", duration: float = 0.0,
-                 max_hold: int = 6, progress: bool = True) -> list:
+                 max_hold: int = 6, progress: bool = True, ego_origin: str = "south") -> list:
     """Probe ``episodes`` seeds from ``seed``; write ``hindsight_<scenario>.{json,md}`` into ``out``."""
     from pathlib import Path
 
@@ -85,7 +85,8 @@ def write_report(scenario: str, episodes: int, seed: int, out, core: str = "fast
 
     if episodes < 1 or max_hold < 1:
         raise ValueError(f"episodes={episodes} and max_hold={max_hold} are invalid: expected both >= 1")
-    session = SimSession(SimConfig(scenario=scenario, core=core, duration=duration, frame_every=0))  # no frames used
+    session = SimSession(SimConfig(scenario=scenario, core=core, duration=duration, ego_origin=ego_origin,
+                                   frame_every=0))  # no frames used
     records = [probe_seed(session, seed + k, max_hold)
                for k in progress_over(range(episodes), desc=f"hindsight {scenario}", unit="seed",
                                       enabled=progress)]
@@ -95,6 +96,7 @@ def write_report(scenario: str, episodes: int, seed: int, out, core: str = "fast
     stem = out / f"hindsight_{scenario}"
     atomic.write_json(stem.with_suffix(".json"), {
         "scenario": scenario, "seed": seed, "episodes": episodes, "core": core, "duration": duration,
+        "ego_origin": ego_origin,
         "max_hold": max_hold, "summary": summary, "seeds": [asdict(r) for r in records]})
     faster, some = summary["always_faster_arrives"], summary["some_plan_arrives"]
     length = f"{duration:g} s" if duration else "the scenario's own"

@@ -92,7 +92,7 @@ def cmd_behaviour(args) -> int:
     from road_policy_node.behaviour import write_report
 
     for path in write_report(dict(args.policy), args.scenario, args.episodes, args.seed, args.out, core=args.core,
-                             strip_at=args.strip_seed, duration=args.duration):
+                             strip_at=args.strip_seed, duration=args.duration, ego_origin=args.ego_origin):
         print(f"written {path}")
     return 0
 
@@ -101,7 +101,7 @@ def cmd_hindsight(args) -> int:
     from road_policy_node.hindsight import write_report
 
     for path in write_report(args.scenario, args.episodes, args.seed, args.out, core=args.core,
-                             duration=args.duration, max_hold=args.max_hold):
+                             duration=args.duration, max_hold=args.max_hold, ego_origin=args.ego_origin):
         print(f"written {path}")
     return 0
 
@@ -173,6 +173,7 @@ def register(subparsers) -> None:
                                 "pool, seeds 5-2004)")
     behaviour.add_argument("--core", choices=CORES, default="fast")
     behaviour.add_argument("--duration", type=float, default=0.0, help=DURATION_HELP)
+    behaviour.add_argument("--ego-origin", choices=EGO_ORIGINS, default="south", help=EGO_ORIGIN_HELP)
     behaviour.add_argument("--strip-seed", type=int, default=None, help="seed of the key-frame strip")
     behaviour.add_argument("--out", type=Path, required=True, help="directory to write into")
     behaviour.set_defaults(func=cmd_behaviour)
@@ -188,6 +189,7 @@ def register(subparsers) -> None:
     hindsight.add_argument("--max-hold", type=int, default=6, help="longest hold tried, in decisions (default 6)")
     hindsight.add_argument("--duration", type=float, default=0.0,
                            help=DURATION_HELP)
+    hindsight.add_argument("--ego-origin", choices=EGO_ORIGINS, default="south", help=EGO_ORIGIN_HELP)
     hindsight.add_argument("--core", choices=CORES, default="fast")
     hindsight.add_argument("--out", type=Path, required=True, help="directory to write into")
     hindsight.set_defaults(func=cmd_hindsight)

@@ -20,6 +20,8 @@ LIABILITY_RATIO = {"primary": 1.0, "shared": 0.5, "secondary": 0.0}
 INTERSECTION_ARMS = ("south", "west", "north", "east")
 """The intersection's arms in highway-env's node-number order 0..3 (counter-clockwise); a party's
 ``origin`` and ``destination`` there, and where an ego can start (``SimConfig.ego_origin``)."""
+EGO_ORIGINS = (*INTERSECTION_ARMS, "random")
+"""Where an intersection ego may start: an arm, or one drawn per episode."""
 
 ROUTE_TURNS = ("left", "straight", "right")
 """Where an ego can be routed through the intersection (``SimConfig.ego_turn``); a party's ``turn``

@@ -87,10 +87,10 @@ class TrainConfig:
 
     def validate(self) -> None:
         """ValueError naming the first field out of its range."""
-        from msgs_json.vocabulary import CORES, INTERSECTION_ARMS, JUDGE_BACKENDS, SCENARIOS
+        from msgs_json.vocabulary import CORES, JUDGE_BACKENDS, SCENARIOS
         from road_policy_node.attention import POLICY_NETS
         from road_policy_node.reward import REWARD_MODES
-        from road_sim_node.session import check_fields, duration_check
+        from road_sim_node.session import check_fields, duration_check, ego_origin_check
 
         checks = [
             (self.scenario in SCENARIOS, "scenario", f"one of {SCENARIOS}"),
@@ -110,7 +110,7 @@ class TrainConfig:
             (self.verdict_timeout_s > 0, "verdict_timeout_s", "> 0"),
             (0.0 < self.density <= 3.0, "density", "in (0, 3]"),
             duration_check(self),
-            (self.ego_origin in (*INTERSECTION_ARMS, "random"), "ego_origin", f"{', '.join(INTERSECTION_ARMS)} or random"),
+            ego_origin_check(self),
             (self.seed >= 0 and self.seed_pool >= 0 and self.seed_pool_start >= 0, "seed", "seed, seed_pool and seed_pool_start >= 0"),
             (all(isinstance(width, int) and width >= 1 for width in self.net_arch), "net_arch", "positive layer widths"),
         ]

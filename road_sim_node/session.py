@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from msgs_json.vocabulary import CORES, INTERSECTION_ARMS, ROUNDABOUT_EXITS, ROUTE_TURNS, SCENARIOS
+from msgs_json.vocabulary import CORES, EGO_ORIGINS, ROUNDABOUT_EXITS, ROUTE_TURNS, SCENARIOS
 from road_sim_node import geometry
 from road_sim_node.bev import BevRenderer, road_canvas
 from road_sim_node.envs import ENV_CLASSES
@@ -68,7 +68,7 @@ class SimConfig:
     def validate(self) -> None:
         checks = [
             (self.scenario in SCENARIOS, "scenario", f"one of {SCENARIOS}"),
-            (self.ego_origin in (*INTERSECTION_ARMS, "random"), "ego_origin", f"{', '.join(INTERSECTION_ARMS)} or random"),
+            ego_origin_check(self),
             (self.ego_turn in (*ROUTE_TURNS, "random"), "ego_turn", f"{', '.join(ROUTE_TURNS)} or random"),
             (self.ego_exit in ROUNDABOUT_EXITS, "ego_exit", f"{', '.join(ROUNDABOUT_EXITS[:-1])} or {ROUNDABOUT_EXITS[-1]}"),
             (isinstance(self.ego_lead, bool), "ego_lead", "true or false"),
@@ -96,6 +96,11 @@ def duration_check(config) -> tuple:
     low, high = EPISODE_DURATION_S
     return (config.duration == 0.0 or low <= config.duration <= high, "duration",
             f"0 (the scenario's) or in [{low:g}, {high:g}] s")
+
+
+def ego_origin_check(config) -> tuple:
+    """The ``(ok, field, expected)`` check of ``config.ego_origin``, shared by every config that sets it."""
+    return (config.ego_origin in EGO_ORIGINS, "ego_origin", f"{', '.join(EGO_ORIGINS[:-1])} or {EGO_ORIGINS[-1]}")
 
 
 def check_fields(config, checks, what: str = "") -> None:

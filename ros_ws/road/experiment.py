@@ -125,8 +125,7 @@ class ExperimentConfig:
     """Base seed of the validation episodes that pick the shipped seed (apart from the evaluation's)."""
 
     def validate(self) -> None:
-        from msgs_json.vocabulary import INTERSECTION_ARMS
-        from road_sim_node.session import check_fields, duration_check
+        from road_sim_node.session import check_fields, duration_check, ego_origin_check
 
         checks = [
             (self.seeds >= 1, "seeds", ">= 1"), (self.steps >= 1, "steps", ">= 1"),
@@ -136,7 +135,7 @@ class ExperimentConfig:
             (self.n_steps >= 2 and self.n_steps % self.sims == 0, "n_steps", f">= 2 and divisible by sims ({self.sims})"),
             (self.seed_pool >= 0 and self.seed_pool_start >= 0 and self.eval_seed >= 0, "seed_pool", "seeds >= 0"),
             duration_check(self),
-            (self.ego_origin in (*INTERSECTION_ARMS, "random"), "ego_origin", f"{', '.join(INTERSECTION_ARMS)} or random"),
+            ego_origin_check(self),
         ]
         check_fields(self, checks)
 

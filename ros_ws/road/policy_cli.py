@@ -7,11 +7,10 @@ import sys
 from dataclasses import fields
 from pathlib import Path
 
-from msgs_json.vocabulary import CORES, INTERSECTION_ARMS, JUDGE_BACKENDS, SCENARIOS
+from msgs_json.vocabulary import CORES, EGO_ORIGINS, JUDGE_BACKENDS, SCENARIOS
 from road_policy_node.reward import REWARD_MODES
 
 DURATION_HELP = "episode length [s] before a timeout; 0: the scenario's own (intersection 13 s, roundabout 20 s)"
-EGO_ORIGINS = (*INTERSECTION_ARMS, "random")
 EGO_ORIGIN_HELP = ("intersection: the arm the ego starts on, or random per episode (south, the default, and north are "
                    "the minor road; from west or east the ego has the right of way)")
 

@@ -64,18 +64,28 @@ class BoltStore:
         self.database = database
         host_port = uri.split("://", 1)[-1].split("/", 1)[0]
         host, _, port = host_port.rpartition(":")
-        if flavour in (None, "falkordb") and port.isdigit():
-            clear_stale_bolt_accept(host or "127.0.0.1", int(port))
+        may_be_falkordb = flavour in (None, "falkordb") and port.isdigit()
         # Short acquisition timeout: a stuck connection costs seconds, not the 60 s default.
         self._session = None
         self._lock = threading.Lock()
         self.driver = neo4j.GraphDatabase.driver(uri, auth=auth, connection_acquisition_timeout=10.0,
                                                  connection_timeout=5.0, max_connection_pool_size=4)
-        try:
-            self.driver.verify_connectivity()
-        except Exception as exc:
-            self.driver.close()
-            raise StoreError(f"cannot reach the TRKG server at {uri}: {exc}") from exc
+        # Two tries: on a loaded machine the throw-away handshakes can all time out before the
+        # stuck accept slot is taken, and the driver's own connection then lands in it (seen once
+        # in CI as a failed `road kg query`). The second try finds the slot gone.
+        for attempt in (1, 2):
+            if may_be_falkordb:
+                clear_stale_bolt_accept(host or "127.0.0.1", int(port))
+            try:
+                self.driver.verify_connectivity()
+                break
+            except neo4j.exceptions.AuthError as exc:
+                self.driver.close()
+                raise StoreError(f"cannot reach the TRKG server at {uri}: {exc}") from exc
+            except Exception as exc:
+                if attempt == 2:
+                    self.driver.close()
+                    raise StoreError(f"cannot reach the TRKG server at {uri}: {exc}") from exc
         self.flavour = flavour or self._detect_flavour()
         # FalkorDB 4.16 over Bolt has one graph, 'falkordb': explicit transactions ignore the
         # database name, and auto-commit queries that carry one land in a graph literally called

@@ -108,12 +108,15 @@ def test_search_and_node_lookup(store):
 
 def _cli(capsys, *argv):
     code = cli.main(list(argv))
-    return code, capsys.readouterr().out
+    captured = capsys.readouterr()
+    if code != 0:
+        print(f"`road {' '.join(argv)}` exited {code}\nstdout: {captured.out}\nstderr: {captured.err}")
+    return code, captured.out
 
 
 def test_cli_query_roundabout_lists_the_entering_vs_circulating_standard(store, capsys):
     code, out = _cli(capsys, "kg", "query", "roundabout", "--kg-uri", store.uri)
-    assert code == 0
+    assert code == 0, out
     assert "SC-O-ENTER-VS-CIRCULATING" in out
     assert "R51.i2" in out and "RTSL-IR Art. 51 item 2" in out
 

@@ -34,6 +34,9 @@ class TrainConfig:
     """intersection | roundabout."""
     reward: str = "road"
     """road (liability-scaled crash penalty) | baseline (uniform crash penalty)."""
+    responsibility_weight: float = 1.0
+    """lambda of ROAD's crash penalty ``lambda * P_baseline * ratio`` (RewardConfig; the baseline
+    ignores it). Above 1 a primary crash costs ROAD more than the baseline's uniform penalty."""
     total_steps: int = 20_000
     """Environment steps to train for, across all simulators."""
     seed: int = 0
@@ -95,6 +98,7 @@ class TrainConfig:
         checks = [
             (self.scenario in SCENARIOS, "scenario", f"one of {SCENARIOS}"),
             (self.reward in REWARD_MODES, "reward", f"one of {REWARD_MODES}"),
+            (0.0 < self.responsibility_weight <= 10.0, "responsibility_weight", "in (0, 10]"),
             (self.policy_net in POLICY_NETS, "policy_net", f"one of {POLICY_NETS}"),
             (self.backend in ("auto", *JUDGE_BACKENDS), "backend", f"one of {('auto', *JUDGE_BACKENDS)}"),
             (self.core in CORES, "core", f"one of {CORES}"),
@@ -115,6 +119,12 @@ class TrainConfig:
             (all(isinstance(width, int) and width >= 1 for width in self.net_arch), "net_arch", "positive layer widths"),
         ]
         check_fields(self, checks)
+
+    def reward_config(self, mode: str | None = None):
+        """The reward this run learns from (``mode`` overrides ``reward``: evaluation always asks the judge)."""
+        from road_policy_node.reward import RewardConfig
+
+        return RewardConfig(mode=mode or self.reward, responsibility_weight=self.responsibility_weight)
 
 
 FIELDS_BEFORE_THEY_EXISTED = {"policy_net": "mlp", "share_extractor": True}
@@ -351,6 +361,7 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
         "scenario": config.scenario, "reward": config.reward, "seed": config.seed,
         "timesteps": int(model.num_timesteps), "judge_backend": backend, "judge_fallbacks": fallbacks,
         "command": command, "duration": config.duration, "ego_origin": config.ego_origin,
+        "responsibility_weight": config.responsibility_weight,
     })
     atomic.write_json(out / "manifest.json", {"policy": policy_path.name, "sha256": digest, "command": command,
                                                "config": asdict(config),

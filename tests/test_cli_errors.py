@@ -34,6 +34,8 @@ CASES = [
     ("policy train --n-steps 1001 --sims 2 --out {root}/run", "n_steps=1001"),
     ("policy curves --run x={root} --out {root}/c.png", "no episodes.csv"),
     ("experiment --scenario roundabout --seeds 0 --out {root}/ex", "seeds=0"),
+    ("experiment --scenario intersection --lambda -1 --out {root}/ex", "responsibility_weight=-1.0"),
+    ("policy train --lambda 0 --out {root}/run", "responsibility_weight=0.0"),
     ("experiment --scenario roundabout --steps 10 --max-steps 5 --out {root}/ex", "max_steps=5"),
     ("judge rules {root}/truncated.json --in-memory", "not valid JSON"),
     ("judge rules {root}/deep.json --in-memory", "nested deeper than 32"),

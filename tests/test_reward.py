@@ -48,3 +48,22 @@ def test_road_mode_crash_without_a_verdict_is_an_error():
         reward_terms(terms(crashed=True), "crash", None, RewardConfig())
     with pytest.raises(ValueError, match="reward mode"):
         RewardConfig(mode="lenient")
+
+
+def test_an_experiments_lambda_reaches_the_reward_its_training_runs_use(tmp_path):
+    """`road experiment --lambda 2` -> each run's `road policy train --lambda 2` -> RewardConfig(2)."""
+    from dataclasses import fields
+
+    from road.cli import build_parser
+    from road.experiment import ExperimentConfig, _train_command
+    from road_policy_node.train import TrainConfig
+
+    command = _train_command(ExperimentConfig(responsibility_weight=2.0), "road", 3, 1000, tmp_path / "run")
+    args = build_parser().parse_args(command[command.index("policy"):])
+    names = {f.name for f in fields(TrainConfig)}
+    config = TrainConfig(**{k: v for k, v in vars(args).items() if k in names})
+    assert config.responsibility_weight == 2.0 and config.reward == "road" and config.seed == 3
+    assert reward_terms(terms(crashed=True), "crash", 1.0, config.reward_config())["crash"] == -40.0
+    assert reward_terms(terms(crashed=True), "crash", 1.0, config.reward_config("baseline"))["crash"] == -20.0
+    baseline = _train_command(ExperimentConfig(responsibility_weight=2.0), "baseline", 3, 1000, tmp_path / "run")
+    assert "--lambda" not in baseline  # the baseline ignores lambda: its runs are shared across lambdas

@@ -116,6 +116,8 @@ class ExperimentConfig:
     """Attention: one extractor for policy and value (SB3's default) instead of one each."""
     duration: float = 0.0
     """Episode length [s] in training and evaluation; 0: the scenario's own (an ablation knob)."""
+    responsibility_weight: float = 1.0
+    """lambda of ROAD's crash penalty (TrainConfig.responsibility_weight; the paper's is 1)."""
     ego_origin: str = "south"
     """Intersection: the ego's arm in training and evaluation, or random per episode (an ablation:
     from the major road the ego has the right of way, so more of its crashes are another's fault)."""
@@ -131,7 +133,8 @@ class ExperimentConfig:
             (self.seeds >= 1, "seeds", ">= 1"), (self.steps >= 1, "steps", ">= 1"),
             (self.max_steps >= self.steps, "max_steps", f">= steps ({self.steps})"),
             (self.step_increment >= 1, "step_increment", ">= 1"), (self.episodes >= 1, "episodes", ">= 1"),
-            (self.parallel >= 1, "parallel", ">= 1"), (1 <= self.sims <= 16, "sims", "in [1, 16]"),
+            (self.parallel >= 1, "parallel", ">= 1"),
+            (0.0 < self.responsibility_weight <= 10.0, "responsibility_weight", "in (0, 10]"), (1 <= self.sims <= 16, "sims", "in [1, 16]"),
             (self.n_steps >= 2 and self.n_steps % self.sims == 0, "n_steps", f">= 2 and divisible by sims ({self.sims})"),
             (self.seed_pool >= 0 and self.seed_pool_start >= 0 and self.eval_seed >= 0, "seed_pool", "seeds >= 0"),
             duration_check(self),
@@ -150,7 +153,9 @@ def _train_command(config: ExperimentConfig, reward: str, seed: int, steps: int,
             "--seed", str(seed), "--total-steps", str(steps), "--sims", str(config.sims), "--core", config.core,
             "--backend", config.backend, "--n-steps", str(config.n_steps), "--policy-net", config.policy_net,
             "--seed-pool", str(config.seed_pool), "--seed-pool-start", str(config.seed_pool_start),
-            "--duration", str(config.duration), "--ego-origin", config.ego_origin, "--out", str(run_dir), *(["--shared-extractor"] if config.share_extractor else []),
+            "--duration", str(config.duration), "--ego-origin", config.ego_origin, "--out", str(run_dir),
+            # lambda only where it acts: a baseline run stays the same run whatever the experiment's lambda
+            *(["--lambda", str(config.responsibility_weight)] if reward == "road" else []), *(["--shared-extractor"] if config.share_extractor else []),
             "--kg-uri", _kg_uri(config)]
 
 
@@ -346,8 +351,10 @@ def write_table(config: ExperimentConfig, out: Path, records: dict) -> Path:
     tests = {column: welch_test(per_seed["road"][column], per_seed["baseline"][column]) for column in COLUMNS}
     seeds_used = (f"seeds outside the {config.seed_pool}-scenario training pool" if config.seed_pool
                   else "fresh simulator seeds in training and evaluation")
+    settings = "".join([f", lambda {config.responsibility_weight:g}" if config.responsibility_weight != 1.0 else "",
+                        f", ego from {config.ego_origin}" if config.ego_origin != "south" else ""])
     lines = [f"# {config.scenario}: ROAD vs baseline ({config.seeds} seed(s) per reward, {config.episodes} evaluation "
-             f"episodes each, {seeds_used})",
+             f"episodes each, {seeds_used}{settings})",
              "", "Mean and 95% interval over seeds. CR/TO/SU/OR over episodes; PR/SH/SE over crashes, as judged by the "
              f"{rows[0]['judge_backend']} backend. Steps: training steps reached; converged: runs whose success over "
              f"the last 20 % of training moved by at most 2 points (cap {config.max_steps}).", "",

@@ -13,6 +13,8 @@ from road_policy_node.reward import REWARD_MODES
 DURATION_HELP = "episode length [s] before a timeout; 0: the scenario's own (intersection 13 s, roundabout 20 s)"
 EGO_ORIGIN_HELP = ("intersection: the arm the ego starts on, or random per episode (south, the default, and north are "
                    "the minor road; from west or east the ego has the right of way)")
+LAMBDA_HELP = ("lambda of ROAD's crash penalty lambda * P_baseline * liability ratio (default 1; the baseline reward "
+               "ignores it): above 1 a crash the ego is to blame for costs ROAD more than the baseline's penalty")
 
 
 def _train_args(parser) -> None:
@@ -22,6 +24,8 @@ def _train_args(parser) -> None:
     parser.add_argument("--scenario", choices=SCENARIOS, default=defaults.scenario)
     parser.add_argument("--reward", choices=REWARD_MODES, default=defaults.reward,
                         help="road: crash penalty scaled by the judge's liability ratio; baseline: uniform")
+    parser.add_argument("--lambda", dest="responsibility_weight", metavar="LAMBDA", type=float, default=defaults.responsibility_weight,
+                        help=LAMBDA_HELP)
     parser.add_argument("--total-steps", type=int, default=defaults.total_steps, help=f"(default {defaults.total_steps})")
     parser.add_argument("--seed", type=int, default=defaults.seed)
     parser.add_argument("--shared-extractor", dest="share_extractor", action="store_true",
@@ -249,6 +253,8 @@ def register(subparsers) -> None:
                             help="attention: one extractor for the policy and the value head (SB3's default)")
     experiment.add_argument("--duration", type=float, default=paper.duration,
                             help=DURATION_HELP + "; an ablation: Table 3 has none")
+    experiment.add_argument("--lambda", dest="responsibility_weight", metavar="LAMBDA", type=float, default=paper.responsibility_weight,
+                            help=LAMBDA_HELP + "; an ablation: the paper's is 1")
     experiment.add_argument("--ego-origin", choices=EGO_ORIGINS, default=paper.ego_origin,
                             help=EGO_ORIGIN_HELP + " in training and evaluation; an ablation: the paper's ego is on the minor road")
     experiment.add_argument("--eval-seed", type=int, default=paper.eval_seed, help="base seed of the evaluation episodes")

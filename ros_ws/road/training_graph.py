@@ -17,7 +17,6 @@ from contextlib import ExitStack
 from pathlib import Path
 
 from road_policy_node.graph_env import SimulatorDied
-from road_policy_node.reward import RewardConfig
 from road_policy_node.train import TrainConfig
 
 
@@ -102,7 +101,7 @@ def build_graph_env(config: TrainConfig, namespaces: list[str], stack: ExitStack
             Parameter("kg_uri", value=config.kg_uri)])
         stack.callback(judge.destroy_node)
         judges.append(judge)
-    env = GraphVecEnv(config.scenario, namespaces, RewardConfig(mode=reward_mode),
+    env = GraphVecEnv(config.scenario, namespaces, config.reward_config(reward_mode),
                       verdict_timeout_s=config.verdict_timeout_s, context=context, extra_nodes=judges,
                       first_episodes=first_episodes, health_check=health_check)
     stack.callback(env.close)

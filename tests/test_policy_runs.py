@@ -104,6 +104,8 @@ def test_welch_test_matches_the_t_distribution():
     t, df, p = welch_test([0.70, 0.72, 0.75, 0.69, 0.71], [0.70, 0.72, 0.75, 0.69, 0.71])
     assert t == 0 and p == pytest.approx(1.0)
     assert welch_test([1.0], [2.0, 3.0])[2] != welch_test([1.0], [2.0, 3.0])[2]  # NaN: one seed has no spread
+    identical = welch_test([5 / 21] * 3, [5 / 21] * 3)[2]  # their float mean is not 5/21: no spread all the same
+    assert identical != identical
 
 
 def test_convergence_compares_the_halves_of_the_last_fifth(tmp_path):

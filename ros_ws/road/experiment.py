@@ -317,7 +317,9 @@ def _regularized_beta(x: float, a: float, b: float) -> float:
 def welch_test(a: list[float], b: list[float]) -> tuple[float, float, float]:
     """Welch's unequal-variance t test: (t, degrees of freedom, two-sided p). NaN where undefined
     (fewer than two values a side, or no spread on either side)."""
-    if len(a) < 2 or len(b) < 2:
+    if len(a) < 2 or len(b) < 2 or (len(set(a)) == 1 and len(set(b)) == 1):
+        # No spread: tested before the variances, whose float rounding can leave a few 1e-34 of
+        # "spread" between identical rates (5/21 three times gave p = 1.000 beside n/a columns).
         return math.nan, math.nan, math.nan
     mean_a, mean_b = sum(a) / len(a), sum(b) / len(b)
     var_a = sum((v - mean_a) ** 2 for v in a) / (len(a) - 1) / len(a)

@@ -10,7 +10,8 @@ steps every 8192 steps, and at the end evaluates the greedy policy on held-out s
 
     python dqn_probe.py STEPS SEED OUT
     env: GAMMA (default 0.95, rl-agents' intersection setting), LR (5e-4), BUFFER (15000),
-         TARGET (target update interval, 512), EXPLORE (steps of epsilon decay, 6000)
+         TARGET (target update interval, 512), EXPLORE (steps of epsilon decay, 6000),
+         ROUTES=1 (observe every vehicle's destination direction, as plan_choice.py)
 """
 import csv
 import os
@@ -22,6 +23,12 @@ steps, seed, out = int(sys.argv[1]), int(sys.argv[2]), Path(sys.argv[3])
 GAMMA, LR = float(os.environ.get("GAMMA", "0.95")), float(os.environ.get("LR", "5e-4"))
 BUFFER, TARGET, EXPLORE = int(os.environ.get("BUFFER", "15000")), int(os.environ.get("TARGET", "512")), int(os.environ.get("EXPLORE", "6000"))
 out.mkdir(parents=True, exist_ok=True)
+
+import road_sim_node.envs as envs  # noqa: E402  (the observation is chosen before any env exists)
+
+if os.environ.get("ROUTES") == "1":
+    envs.KINEMATICS_OBSERVATION["features"] = [*envs.KINEMATICS_OBSERVATION["features"], "cos_d", "sin_d"]
+    envs.KINEMATICS_OBSERVATION["observe_intentions"] = True
 
 import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402

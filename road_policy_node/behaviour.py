@@ -299,7 +299,7 @@ def _policy_actor(policy, scenario: str, seed: int = 0):
             current["driver"] = ScriptedDriver(name, seed + episode_seed)
             current["driver"].start_episode()
 
-        return (lambda observation: current["driver"].act(observation)), start_episode
+        return (lambda observation: current["driver"].act(observation)), start_episode, False
 
     from road_policy_node.graph_env import flat_observation
     from road_policy_node.policy_io import load_policy
@@ -307,28 +307,48 @@ def _policy_actor(policy, scenario: str, seed: int = 0):
     loaded = load_policy(policy)
     if loaded.metadata["scenario"] != scenario:
         raise ValueError(f"policy {policy} was trained on {loaded.metadata['scenario']}, not {scenario}")
-    return (lambda observation: loaded.act(flat_observation(observation))), None
+    return (lambda observation: loaded.act(flat_observation(observation))), None, bool(loaded.metadata.get("turn_signals", False))
 
 
-def _run_policy_episode(session, actor, seed: int, episode: int = 0, on_step=None) -> EpisodeBehaviour:
-    act, start_episode = actor
+def _run_policy_episode(sessions, actor, seed: int, episode: int = 0, on_step=None) -> EpisodeBehaviour:
+    """One episode of ``actor`` (``_policy_actor``) on the session of ``sessions`` (turn_signals ->
+    SimSession) that gives it the observation it was trained on."""
+    act, start_episode, turn_signals = actor
+    session = sessions(turn_signals)
     if start_episode:
         start_episode(seed)
     return run_episode(session, act, seed, episode=episode, on_step=on_step)
+
+
+def _sessions(config):
+    """turn_signals -> a SimSession of ``config`` with that observation, made when first asked: the
+    traffic is the same either way (tests/test_session.py), only the table's columns differ."""
+    from dataclasses import replace
+
+    from road_sim_node.session import SimSession
+
+    made = {}
+
+    def session(turn_signals: bool):
+        if turn_signals not in made:
+            made[turn_signals] = SimSession(replace(config, turn_signals=turn_signals))
+        return made[turn_signals]
+
+    return session
 
 
 def measure(policies: dict, scenario: str, episodes: int, seed: int, core: str = "fast", progress: bool = True,
             duration: float = 0.0, ego_origin: str = "south") -> dict:
     """Run every labelled policy on the same ``episodes`` seeds from ``seed``; per-episode records."""
     from road_runtime.progress import progress_over
-    from road_sim_node.session import SimConfig, SimSession
+    from road_sim_node.session import SimConfig
 
-    session = SimSession(SimConfig(scenario=scenario, core=core, duration=duration, ego_origin=ego_origin,
+    sessions = _sessions(SimConfig(scenario=scenario, core=core, duration=duration, ego_origin=ego_origin,
                                    frame_every=0))  # no frames used
     results = {}
     for label, path in policies.items():
         actor = _policy_actor(path, scenario)
-        results[label] = [_run_policy_episode(session, actor, seed + k, episode=k)
+        results[label] = [_run_policy_episode(sessions, actor, seed + k, episode=k)
                           for k in progress_over(range(episodes), desc=f"behaviour {label}", unit="episode",
                                                  enabled=progress)]
     return results
@@ -350,13 +370,13 @@ def key_frame_strip(policies: dict, scenario: str, seed: int, core: str = "fast"
     (the impact frame after a crash), labelled with the step and the outcome (rgb8)."""
     import cv2
 
-    from road_sim_node.session import SimConfig, SimSession
+    from road_sim_node.session import SimConfig
 
-    session = SimSession(SimConfig(scenario=scenario, core=core, duration=duration, ego_origin=ego_origin))
+    sessions = _sessions(SimConfig(scenario=scenario, core=core, duration=duration, ego_origin=ego_origin))
     rows = []
     for label, path in policies.items():
         frames = []
-        record = _run_policy_episode(session, _policy_actor(path, scenario), seed,
+        record = _run_policy_episode(sessions, _policy_actor(path, scenario), seed,
                                      on_step=lambda s, r: frames.append((s.step_count, r.bev)))
         picks = sorted(set(np.linspace(0, len(frames) - 1, STRIP_FRAMES).round().astype(int)))
         tiles = []

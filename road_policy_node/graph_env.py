@@ -30,16 +30,17 @@ FALLBACKS = ("rules", "baseline")
 
 
 @functools.cache
-def observation_layout(scenario: str) -> tuple[int, tuple[str, ...]]:
+def observation_layout(scenario: str, turn_signals: bool = False) -> tuple[int, tuple[str, ...]]:
     """(vehicles, features) of the scenario's Kinematics table, read off the simulator's environment."""
-    env = make_env(SimConfig(scenario=scenario))
+    env = make_env(SimConfig(scenario=scenario, turn_signals=turn_signals))
     return int(env.observation_space.shape[0]), tuple(env.observation_type.features)
 
 
 @functools.cache
-def scenario_spaces(scenario: str) -> tuple[gym.spaces.Box, gym.spaces.Discrete]:
-    """Observation and action spaces of a scenario, read off the simulator's own environment."""
-    env = make_env(SimConfig(scenario=scenario))
+def scenario_spaces(scenario: str, turn_signals: bool = False) -> tuple[gym.spaces.Box, gym.spaces.Discrete]:
+    """Observation and action spaces of a scenario (SimConfig.turn_signals: two more columns),
+    read off the simulator's own environment."""
+    env = make_env(SimConfig(scenario=scenario, turn_signals=turn_signals))
     size = int(np.prod(env.observation_space.shape))
     # Flat: SB3's MLP policies expect a vector (check_env warns about a 2-D table); the attention
     # extractor folds it back into rows (observation_layout).
@@ -67,7 +68,7 @@ class SimLink:
     render_mode = None  # SB3's VecEnv asks every sub-environment; frames go to the judge, not to a screen
 
     def __init__(self, context, namespace: str, reward: RewardConfig, verdict_timeout_s: float, fallback: str,
-                 rule_judge=None, name: str = "road_policy", judge: str = "road_judge"):
+                 rule_judge=None, name: str = "road_policy", judge: str = "road_judge", features: tuple | None = None):
         import rclpy
 
         if fallback not in FALLBACKS:
@@ -85,6 +86,8 @@ class SimLink:
         self.gate.subscribe(topics.COLLISION, self._on_collision)
         self.collisions: dict[str, dict] = {}
         self.fallbacks = 0
+        self.features = tuple(features) if features is not None else None
+        """The table's columns the learner was built for; a simulator publishing others is an error."""
 
     def _on_collision(self, collision: dict) -> None:
         self.collisions[collision["collision_id"]] = collision
@@ -117,6 +120,9 @@ class SimLink:
 
     def result(self) -> tuple[np.ndarray, float, bool, bool, dict]:
         observation = self.observation
+        if self.features is not None and tuple(observation["features"]) != self.features:
+            raise ValueError(f"the simulator in {self.namespace} observes {observation['features']}, the learner expects "
+                             f"{list(self.features)}: start both with the same turn_signals setting")
         outcome = observation["outcome"]
         # Not "episode": SB3 reserves that key for Monitor statistics.
         info = {"outcome": outcome, "sim_episode": observation["episode"], "sim_step": observation["step"],
@@ -216,12 +222,12 @@ class GraphDriveEnv(gym.Env):
 
     def __init__(self, scenario: str, namespace: str = "", reward: RewardConfig | None = None,
                  verdict_timeout_s: float = 2.0, fallback: str = "rules", step_timeout_s: float = 60.0,
-                 context=None, extra_nodes=()):
+                 context=None, extra_nodes=(), turn_signals: bool = False):
         super().__init__()
-        self.observation_space, self.action_space = scenario_spaces(scenario)
+        self.observation_space, self.action_space = scenario_spaces(scenario, turn_signals)
         self.graph = _Graph(context, extra_nodes)
         self.link = SimLink(self.graph.context, namespace, reward or RewardConfig(), verdict_timeout_s, fallback,
-                            _rule_judge_or_none(fallback))
+                            _rule_judge_or_none(fallback), features=observation_layout(scenario, turn_signals)[1])
         self.graph.add(self.link.node)
         self.step_timeout_s = step_timeout_s
         self.graph.spin_until(self.link.connected, step_timeout_s, f"discovery of the simulator in {self.link.namespace}")
@@ -247,16 +253,19 @@ class GraphVecEnv(VecEnv):
 
     def __init__(self, scenario: str, namespaces: list[str], reward: RewardConfig | None = None,
                  verdict_timeout_s: float = 2.0, fallback: str = "rules", step_timeout_s: float = 60.0,
-                 context=None, extra_nodes=(), first_episodes: list[int] | None = None, health_check=None):
+                 context=None, extra_nodes=(), first_episodes: list[int] | None = None, health_check=None,
+                 turn_signals: bool = False):
         self.graph = _Graph(context, extra_nodes, health_check)
         rule_judge = _rule_judge_or_none(fallback)
-        self.links = [SimLink(self.graph.context, ns, reward or RewardConfig(), verdict_timeout_s, fallback, rule_judge)
+        features = observation_layout(scenario, turn_signals)[1]
+        self.links = [SimLink(self.graph.context, ns, reward or RewardConfig(), verdict_timeout_s, fallback, rule_judge,
+                              features=features)
                       for ns in namespaces]
         for link, first in zip(self.links, first_episodes or []):
             link.client.episode = first - 1  # a resumed run continues the episode numbering (and seeds)
         for link in self.links:
             self.graph.add(link.node)
-        observation_space, action_space = scenario_spaces(scenario)
+        observation_space, action_space = scenario_spaces(scenario, turn_signals)
         super().__init__(len(namespaces), observation_space, action_space)  # reads get_attr: links first
         self.step_timeout_s = step_timeout_s
         self.graph.spin_until(lambda: all(link.connected() for link in self.links), step_timeout_s,

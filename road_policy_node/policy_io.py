@@ -74,8 +74,11 @@ def load_policy(path: str | Path) -> LoadedPolicy:
     policy_net = metadata.get("policy_net", "mlp")
     if policy_net not in POLICY_NETS:
         raise PolicyFileError(f"policy file {path} names an unknown policy_net {policy_net!r}; expected one of {POLICY_NETS}")
-    observation_space, action_space = scenario_spaces(metadata["scenario"])
-    vehicles, features = observation_layout(metadata["scenario"])
+    turn_signals = metadata.get("turn_signals", False)  # files from before the setting observed none
+    if not isinstance(turn_signals, bool):
+        raise PolicyFileError(f"policy file {path} has turn_signals={turn_signals!r}; expected true or false")
+    observation_space, action_space = scenario_spaces(metadata["scenario"], turn_signals)
+    vehicles, features = observation_layout(metadata["scenario"], turn_signals)
     policy = ActorCriticPolicy(observation_space, action_space, lr_schedule=lambda _: 0.0,
                                **policy_kwargs(policy_net, metadata["net_arch"], vehicles, list(features),
                                                share_extractor=bool(metadata.get("share_extractor", True))))

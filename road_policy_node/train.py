@@ -84,6 +84,9 @@ class TrainConfig:
     """Episode length [s] of the simulators; 0: the scenario's own (SimConfig.duration)."""
     ego_origin: str = "south"
     """Intersection: the arm the ego starts on, or random per episode (SimConfig.ego_origin)."""
+    turn_signals: bool = False
+    """Observe every vehicle's destination direction: the ego's route, the others' turn signals
+    (SimConfig.turn_signals); recorded in the policy, which then needs them to act."""
     kg_uri: str = ""
     """Rule backend's knowledge graph: '' embedded FalkorDB, bolt://..., or 'memory' (no server; for
     several training processes at once, since the embedded server's directory has one owner)."""
@@ -115,6 +118,7 @@ class TrainConfig:
             (0.0 < self.density <= 3.0, "density", "in (0, 3]"),
             duration_check(self),
             ego_origin_check(self),
+            (isinstance(self.turn_signals, bool), "turn_signals", "true or false"),
             (self.seed >= 0 and self.seed_pool >= 0 and self.seed_pool_start >= 0, "seed", "seed, seed_pool and seed_pool_start >= 0"),
             (all(isinstance(width, int) and width >= 1 for width in self.net_arch), "net_arch", "positive layer widths"),
         ]
@@ -322,7 +326,7 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
         print(f"[road policy train] resuming {out} from step {start}", file=sys.stderr)
     with ExitStack() as stack:
         env, backend = open_env(config, stack, first_episodes)
-        vehicles, features = observation_layout(config.scenario)
+        vehicles, features = observation_layout(config.scenario, config.turn_signals)
         model = PPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
                     batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, ent_coef=config.ent_coef,
                     seed=config.seed,
@@ -361,7 +365,7 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
         "scenario": config.scenario, "reward": config.reward, "seed": config.seed,
         "timesteps": int(model.num_timesteps), "judge_backend": backend, "judge_fallbacks": fallbacks,
         "command": command, "duration": config.duration, "ego_origin": config.ego_origin,
-        "responsibility_weight": config.responsibility_weight,
+        "responsibility_weight": config.responsibility_weight, "turn_signals": config.turn_signals,
     })
     atomic.write_json(out / "manifest.json", {"policy": policy_path.name, "sha256": digest, "command": command,
                                                "config": asdict(config),

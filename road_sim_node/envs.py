@@ -41,6 +41,21 @@ KINEMATICS_OBSERVATION = {
 as cos/sin, absolute coordinates). The stock roundabout observes 5 vehicles without heading, too
 few to see the circulating traffic an entering ego must yield to, and not enough to tell an
 entering car from one leaving; one table for both maps also keeps one policy network."""
+DESTINATION_FEATURES = ("cos_d", "sin_d")
+"""highway-env's direction from a vehicle to the end of its route."""
+
+
+def kinematics_observation(turn_signals: bool = False) -> dict:
+    """The observation config; ``turn_signals`` adds every vehicle's destination direction
+    (``cos_d``, ``sin_d`` with ``observe_intentions``): the ego's own route and the turn signals
+    the law asks the other drivers to give. Without it both columns are absent."""
+    observation = copy.deepcopy(KINEMATICS_OBSERVATION)
+    if turn_signals:
+        observation["features"] = [*observation["features"], *DESTINATION_FEATURES]
+        observation["observe_intentions"] = True
+    return observation
+
+
 LEAD_INTO_TURN_M = (4.0, 7.0)
 """Intersection ``ego_lead``: how far the leader starts along its right turn [m]; with the speed
 below, an ego arriving at the limit meets it side-on, rear-on or not at all in comparable shares."""

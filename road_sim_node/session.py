@@ -15,7 +15,7 @@ import numpy as np
 from msgs_json.vocabulary import CORES, EGO_ORIGINS, ROUNDABOUT_EXITS, ROUTE_TURNS, SCENARIOS
 from road_sim_node import geometry
 from road_sim_node.bev import BevRenderer, road_canvas
-from road_sim_node.envs import ENV_CLASSES
+from road_sim_node.envs import ENV_CLASSES, kinematics_observation
 
 
 
@@ -46,6 +46,9 @@ class SimConfig:
     """Roundabout: exit the ego is routed to (east | north | west)."""
     density: float = 1.0
     """Traffic density relative to highway-env's defaults (1.0 = stock)."""
+    turn_signals: bool = False
+    """Observe every vehicle's destination direction (cos_d, sin_d): the ego's route and the
+    others' turn signals (envs.kinematics_observation). Off: highway-env's intersection table."""
     duration: float = 0.0
     """Episode length [s] before a timeout; 0: the scenario's own (intersection: highway-env's 13 s;
     roundabout: ROAD's 20 s, see envs.py). An ablation knob: at 13 s an ego that waits for a gap at
@@ -72,6 +75,7 @@ class SimConfig:
             (self.ego_turn in (*ROUTE_TURNS, "random"), "ego_turn", f"{', '.join(ROUTE_TURNS)} or random"),
             (self.ego_exit in ROUNDABOUT_EXITS, "ego_exit", f"{', '.join(ROUNDABOUT_EXITS[:-1])} or {ROUNDABOUT_EXITS[-1]}"),
             (isinstance(self.ego_lead, bool), "ego_lead", "true or false"),
+            (isinstance(self.turn_signals, bool), "turn_signals", "true or false"),
             (not self.ego_lead or self.scenario == "intersection", "ego_lead", "false outside the intersection"),
             (0.0 < self.density <= 3.0, "density", "in (0, 3]"),
             duration_check(self),
@@ -114,6 +118,8 @@ def check_fields(config, checks, what: str = "") -> None:
 def env_config(config: SimConfig) -> dict:
     """highway-env configuration for a ROAD simulator."""
     own = {"duration": float(config.duration)} if config.duration else {}
+    if config.turn_signals:
+        own["observation"] = kinematics_observation(turn_signals=True)
     if config.scenario == "intersection":
         return {**own,
             "ego_origin": config.ego_origin,

@@ -141,3 +141,29 @@ def test_an_undetermined_rule_fallback_costs_the_baseline_penalty_not_the_run(ro
         assert (ratio, verdict, source) == (1.0, None, "baseline-fallback") and link.fallbacks == 1
     finally:
         link.close()
+
+
+def test_a_learner_with_turn_signals_drives_a_simulator_with_them_and_refuses_one_without(ros_context):
+    """turn_signals: the simulator's table gains cos_d/sin_d and the env's space with it; a learner
+    and a simulator that disagree stop at the first observation with a message saying so."""
+    signalling = SimNode("road_sim", namespace="/signals", context=ros_context, parameter_overrides=[
+        Parameter("scenario", value="intersection"), Parameter("image_size", value=64), Parameter("turn_signals", value=True)])
+    env = GraphDriveEnv("intersection", "/signals", RewardConfig(mode="baseline"), context=ros_context,
+                        extra_nodes=[signalling], turn_signals=True)
+    try:
+        observation, _ = env.reset(seed=5)
+        assert env.observation_space.shape == (15 * 9,) and observation.shape == (15 * 9,)
+        assert env.link.observation["features"][-2:] == ["cos_d", "sin_d"]
+        assert env.step(2)[0].shape == (15 * 9,)
+    finally:
+        env.close()
+        signalling.destroy_node()
+    plain = sim_node(ros_context, "/plain")
+    env = GraphDriveEnv("intersection", "/plain", RewardConfig(mode="baseline"), context=ros_context,
+                        extra_nodes=[plain], turn_signals=True)
+    try:
+        with pytest.raises(ValueError, match="start both with the same turn_signals setting"):
+            env.reset(seed=5)
+    finally:
+        env.close()
+        plain.destroy_node()

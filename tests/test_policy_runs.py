@@ -230,12 +230,12 @@ def test_a_foreign_reset_is_refused_and_a_listener_that_is_not_the_simulator_get
                 node.destroy_node()
 
 
-def _train_command(out, total_steps):
+def _train_command(out, total_steps, *extra):
     import sys
 
     return [sys.executable, "-m", "road.cli", "policy", "train", "--scenario", "roundabout", "--reward", "road",
             "--total-steps", str(total_steps), "--n-steps", "64", "--checkpoint-every", "64", "--sims", "1",
-            "--core", "fast", "--backend", "rules", "--kg-uri", "memory", "--out", str(out)]
+            "--core", "fast", "--backend", "rules", "--kg-uri", "memory", "--out", str(out), *extra]
 
 
 def _wait_for(condition, timeout_s=120.0):
@@ -293,7 +293,9 @@ def test_a_trainer_killed_between_checkpoints_resumes_from_the_last_one(tmp_path
     import subprocess
 
     out = tmp_path / "run"
-    trainer = subprocess.Popen(_train_command(out, 100_000), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    # With turn signals: the simulator, the learner and the saved policy all take the wider table.
+    trainer = subprocess.Popen(_train_command(out, 100_000, "--turn-signals"), stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
     try:
         # Past the first checkpoint, before the second: episodes logged that the resume must drop.
         assert _wait_for(lambda: (out / "checkpoint.zip").exists() and (out / "episodes.csv").exists()
@@ -305,12 +307,16 @@ def test_a_trainer_killed_between_checkpoints_resumes_from_the_last_one(tmp_path
         if trainer.poll() is None:
             trainer.kill()
     assert kept % 64 == 0
-    subprocess.run(_train_command(out, kept + 128), check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                   timeout=300)
+    subprocess.run(_train_command(out, kept + 128, "--turn-signals"), check=True, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL, timeout=300)
     rows = _episodes(out)
     keys = [(r["env"], r["episode"]) for r in rows]
     assert len(keys) == len(set(keys)), "an episode was logged twice across the kill and resume"
     assert json.loads((out / "manifest.json").read_text())["timesteps"] == kept + 128
+    from road_policy_node.policy_io import load_policy
+
+    loaded = load_policy(out / "policy.pt")
+    assert loaded.metadata["turn_signals"] is True and loaded.policy.observation_space.shape == (15 * 9,)
 
 
 def test_a_run_directory_takes_one_trainer(tmp_path):

@@ -335,3 +335,28 @@ def test_a_random_ego_origin_is_drawn_per_episode_and_the_collision_names_it(cor
             for e in range(16)] == origins  # the same seeds draw the same arms
     with pytest.raises(ValueError, match="ego_origin='up'"):
         SimSession(SimConfig(scenario="intersection", ego_origin="up"))
+
+
+def test_turn_signals_add_two_columns_and_leave_the_traffic_as_it_was():
+    """The same seeds and actions play the same episodes with and without turn signals (the
+    behaviour probe runs policies of either kind on the same seeds); only the table widens, and the
+    other vehicles' destination directions are no longer zero."""
+    import numpy as np
+
+    plain = SimSession(SimConfig(scenario="intersection", core="vector", frame_every=0))
+    signals = SimSession(SimConfig(scenario="intersection", core="vector", frame_every=0, turn_signals=True))
+    others_signal = False
+    for seed in (5, 6, 7):
+        a, b = plain.reset(0, seed, frame=False), signals.reset(0, seed, frame=False)
+        assert b.observation["features"] == [*a.observation["features"], "cos_d", "sin_d"]
+        while True:
+            table_a, table_b = np.asarray(a.observation["observation"]), np.asarray(b.observation["observation"])
+            assert np.array_equal(table_b[:, :table_a.shape[1]], table_a)
+            others_signal |= bool(np.any(table_b[1:, -2:] != 0))
+            if a.episode_end is not None or b.episode_end is not None:
+                break
+            a, b = plain.step(2, frame=False), signals.step(2, frame=False)
+        assert a.episode_end["outcome"] == b.episode_end["outcome"] and a.episode_end["steps"] == b.episode_end["steps"]
+    assert others_signal
+    with pytest.raises(ValueError, match="turn_signals='yes'"):
+        SimConfig(turn_signals="yes").validate()

@@ -82,7 +82,7 @@ def _ppo(env, config):
     from road_policy_node.attention import policy_kwargs
     from road_policy_node.graph_env import observation_layout
 
-    vehicles, features = observation_layout(config.scenario)
+    vehicles, features = observation_layout(config.scenario, config.turn_signals)
     return PPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
                batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, seed=config.seed,
                policy_kwargs=policy_kwargs(config.policy_net, config.net_arch, vehicles, list(features),

@@ -111,8 +111,10 @@ def evaluate(policy: str, scenario: str, episodes: int, seed: int = 1000, sims: 
         ego_origin = str(actor.loaded.metadata.get("ego_origin", "south")) if actor.loaded is not None else "south"
     sims = max(1, min(sims, episodes))
     quota = [episodes // sims + (1 if i < episodes % sims else 0) for i in range(sims)]
+    # The policy's own observation: one trained with turn signals needs them to act.
+    turn_signals = bool(actor.loaded.metadata.get("turn_signals", False)) if actor.loaded is not None else False
     config = TrainConfig(scenario=scenario, seed=seed, sims=sims, backend=backend, core=core, kg_uri=kg_uri,
-                         duration=duration, ego_origin=ego_origin)
+                         duration=duration, ego_origin=ego_origin, turn_signals=turn_signals)
     result = EvaluationResult(scenario, policy)
     if actor.loaded is not None:
         result.policy_timesteps = actor.loaded.metadata.get("timesteps")

@@ -118,6 +118,8 @@ class ExperimentConfig:
     """Episode length [s] in training and evaluation; 0: the scenario's own (an ablation knob)."""
     responsibility_weight: float = 1.0
     """lambda of ROAD's crash penalty (TrainConfig.responsibility_weight; the paper's is 1)."""
+    turn_signals: bool = False
+    """Observe every vehicle's destination direction (TrainConfig.turn_signals)."""
     ego_origin: str = "south"
     """Intersection: the ego's arm in training and evaluation, or random per episode (an ablation:
     from the major road the ego has the right of way, so more of its crashes are another's fault)."""
@@ -155,7 +157,8 @@ def _train_command(config: ExperimentConfig, reward: str, seed: int, steps: int,
             "--seed-pool", str(config.seed_pool), "--seed-pool-start", str(config.seed_pool_start),
             "--duration", str(config.duration), "--ego-origin", config.ego_origin, "--out", str(run_dir),
             # lambda only where it acts: a baseline run stays the same run whatever the experiment's lambda
-            *(["--lambda", str(config.responsibility_weight)] if reward == "road" else []), *(["--shared-extractor"] if config.share_extractor else []),
+            *(["--lambda", str(config.responsibility_weight)] if reward == "road" else []),
+            *(["--turn-signals"] if config.turn_signals else []), *(["--shared-extractor"] if config.share_extractor else []),
             "--kg-uri", _kg_uri(config)]
 
 
@@ -354,7 +357,8 @@ def write_table(config: ExperimentConfig, out: Path, records: dict) -> Path:
     seeds_used = (f"seeds outside the {config.seed_pool}-scenario training pool" if config.seed_pool
                   else "fresh simulator seeds in training and evaluation")
     settings = "".join([f", lambda {config.responsibility_weight:g}" if config.responsibility_weight != 1.0 else "",
-                        f", ego from {config.ego_origin}" if config.ego_origin != "south" else ""])
+                        f", ego from {config.ego_origin}" if config.ego_origin != "south" else "",
+                        ", turn signals observed" if config.turn_signals else ""])
     lines = [f"# {config.scenario}: ROAD vs baseline ({config.seeds} seed(s) per reward, {config.episodes} evaluation "
              f"episodes each, {seeds_used}{settings})",
              "", "Mean and 95% interval over seeds. CR/TO/SU/OR over episodes; PR/SH/SE over crashes, as judged by the "

@@ -13,6 +13,8 @@ from road_policy_node.reward import REWARD_MODES
 DURATION_HELP = "episode length [s] before a timeout; 0: the scenario's own (intersection 13 s, roundabout 20 s)"
 EGO_ORIGIN_HELP = ("intersection: the arm the ego starts on, or random per episode (south, the default, and north are "
                    "the minor road; from west or east the ego has the right of way)")
+TURN_SIGNALS_HELP = ("observe every vehicle's destination direction (cos_d, sin_d): the ego's route and the others' "
+                     "turn signals; the policy records it and is evaluated with it")
 LAMBDA_HELP = ("lambda of ROAD's crash penalty lambda * P_baseline * liability ratio (default 1; the baseline reward "
                "ignores it): above 1 a crash the ego is to blame for costs ROAD more than the baseline's penalty")
 
@@ -51,6 +53,7 @@ def _train_args(parser) -> None:
     parser.add_argument("--checkpoint-every", type=int, default=defaults.checkpoint_every)
     parser.add_argument("--duration", type=float, default=defaults.duration, help=DURATION_HELP)
     parser.add_argument("--ego-origin", choices=EGO_ORIGINS, default=defaults.ego_origin, help=EGO_ORIGIN_HELP)
+    parser.add_argument("--turn-signals", action="store_true", help=TURN_SIGNALS_HELP)
     parser.add_argument("--kg-uri", default=defaults.kg_uri,
                         help="rule backend's KG: '' embedded FalkorDB (default), bolt://..., or memory")
     parser.add_argument("--out", type=Path, required=True, help="run directory (re-use it to resume)")
@@ -257,6 +260,7 @@ def register(subparsers) -> None:
                             help=LAMBDA_HELP + "; an ablation: the paper's is 1")
     experiment.add_argument("--ego-origin", choices=EGO_ORIGINS, default=paper.ego_origin,
                             help=EGO_ORIGIN_HELP + " in training and evaluation; an ablation: the paper's ego is on the minor road")
+    experiment.add_argument("--turn-signals", action="store_true", help=TURN_SIGNALS_HELP + " (an ablation)")
     experiment.add_argument("--eval-seed", type=int, default=paper.eval_seed, help="base seed of the evaluation episodes")
     experiment.add_argument("--validation-seed", type=int, default=paper.validation_seed,
                             help="base seed of the validation episodes that choose the shipped seed")

@@ -41,7 +41,8 @@ class SimulatorProcesses:
         for index, namespace in enumerate(self.namespaces):
             # frame_every 0: the judge needs only the impact frames, which are always drawn.
             params = {"scenario": config.scenario, "seed": config.seed * 100 + index, "core": config.core,
-                      "density": config.density, "duration": config.duration, "ego_origin": config.ego_origin, "seed_pool": config.seed_pool,
+                      "density": config.density, "duration": config.duration, "ego_origin": config.ego_origin,
+                      "turn_signals": config.turn_signals, "seed_pool": config.seed_pool,
                       "seed_pool_start": config.seed_pool_start, "run_id": f"{run_name}.sim{index}", "frame_every": 0,
                       **(extra_params or {})}
             spec = NodeSpec("sim", "road_sim", namespace, params)
@@ -103,7 +104,7 @@ def build_graph_env(config: TrainConfig, namespaces: list[str], stack: ExitStack
         judges.append(judge)
     env = GraphVecEnv(config.scenario, namespaces, config.reward_config(reward_mode),
                       verdict_timeout_s=config.verdict_timeout_s, context=context, extra_nodes=judges,
-                      first_episodes=first_episodes, health_check=health_check)
+                      first_episodes=first_episodes, health_check=health_check, turn_signals=config.turn_signals)
     stack.callback(env.close)
     return env, backend
 

@@ -23,6 +23,10 @@ INTERSECTION_ARMS = ("south", "west", "north", "east")
 EGO_ORIGINS = (*INTERSECTION_ARMS, "random")
 """Where an intersection ego may start: an arm, or one drawn per episode."""
 
+DESTINATION_FEATURES = ("cos_d", "sin_d")
+"""highway-env's Kinematics columns for a vehicle's direction to the end of its route: the ego's own
+route and, with ``observe_intentions``, the other vehicles' turn signals (``SimConfig.turn_signals``)."""
+
 ROUTE_TURNS = ("left", "straight", "right")
 """Where an ego can be routed through the intersection (``SimConfig.ego_turn``); a party's ``turn``
 in a collision adds ``u_turn`` and ``unknown``."""

@@ -32,15 +32,15 @@ import torch
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
+from msgs_json.vocabulary import DESTINATION_FEATURES
+
 POLICY_NETS = ("attention", "mlp")
 REQUIRED_FEATURES = ("presence", "x", "y", "vx", "vy", "cos_h", "sin_h")
 """The Kinematics columns the extractor reads (road_sim_node.envs.KINEMATICS_OBSERVATION)."""
 TOKEN_SIZE = 11
 """presence, x, y, vx, vy, cos_h, sin_h, and ego-frame dx, dy, dvx, dvy (the required features)."""
-DESTINATION_FEATURES = ("cos_d", "sin_d")
-"""highway-env's direction from a vehicle to the end of its route: the ego's own route and, with
-``observe_intentions``, the other vehicles' turn signals. When the table has both, the token also
-holds that direction in the ego's heading frame (towards the ego's front / left)."""
+# DESTINATION_FEATURES (msgs_json.vocabulary): when the table has both, the token also holds that
+# direction in the ego's heading frame (towards the ego's front / left).
 
 
 def token_size(features: list[str]) -> int:

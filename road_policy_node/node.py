@@ -36,6 +36,11 @@ class PolicyNode(LockStepDriver):
             self.get_logger().error(f"policy was trained on {self.scenario}, the simulator runs {observation['scenario']}; stopping")
             self.finished = True
             return observation["action_names"].index("IDLE")
+        if tuple(observation["features"]) != self.policy.features:
+            self.get_logger().error(f"policy was trained on the columns {list(self.policy.features)}, the simulator observes "
+                                    f"{observation['features']} (its turn_signals parameter); stopping")
+            self.finished = True
+            return observation["action_names"].index("IDLE")
         return self.policy.act(flat_observation(observation), self.deterministic)
 
 

@@ -42,9 +42,11 @@ def save_policy(model, path: Path, metadata: dict) -> str:
 class LoadedPolicy:
     """A deterministic (by default) driving policy: observation array -> action index."""
 
-    def __init__(self, policy, metadata: dict):
+    def __init__(self, policy, metadata: dict, features: tuple = ()):
         self.policy = policy
         self.metadata = metadata
+        self.features = tuple(features)
+        """The observation table's columns the policy was trained on (turn signals or not)."""
 
     def act(self, observation: np.ndarray, deterministic: bool = True) -> int:
         action, _ = self.policy.predict(np.asarray(observation, dtype=np.float32), deterministic=deterministic)
@@ -87,4 +89,4 @@ def load_policy(path: str | Path) -> LoadedPolicy:
     except RuntimeError as exc:
         raise PolicyFileError(f"policy file {path} does not fit the {metadata['scenario']} policy: {exc}") from exc
     policy.set_training_mode(False)
-    return LoadedPolicy(policy, metadata)
+    return LoadedPolicy(policy, metadata, features)

@@ -22,7 +22,7 @@ from highway_env.road.regulation import RegulatedRoad
 from highway_env.road.road import Road
 from highway_env.vehicle.behavior import IDMVehicle
 
-from msgs_json.vocabulary import INTERSECTION_ARMS, ROUTE_TURNS
+from msgs_json.vocabulary import DESTINATION_FEATURES, INTERSECTION_ARMS, ROUTE_TURNS
 from road_sim_node import geometry
 from road_sim_node.impact import FrameObserver
 
@@ -41,10 +41,6 @@ KINEMATICS_OBSERVATION = {
 as cos/sin, absolute coordinates). The stock roundabout observes 5 vehicles without heading, too
 few to see the circulating traffic an entering ego must yield to, and not enough to tell an
 entering car from one leaving; one table for both maps also keeps one policy network."""
-DESTINATION_FEATURES = ("cos_d", "sin_d")
-"""highway-env's direction from a vehicle to the end of its route."""
-
-
 def kinematics_observation(turn_signals: bool = False) -> dict:
     """The observation config; ``turn_signals`` adds every vehicle's destination direction
     (``cos_d``, ``sin_d`` with ``observe_intentions``): the ego's own route and the turn signals

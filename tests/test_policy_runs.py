@@ -44,6 +44,16 @@ def test_act_mode_policy_node_drives_episodes(untrained_policy):
         assert sim.steps_applied == sum(e["steps"] for e in policy.episode_log)
 
 
+def test_act_mode_stops_on_a_simulator_whose_table_the_policy_was_not_trained_on(untrained_policy):
+    specs = parse_graph({"nodes": [
+        {"kind": "sim", "parameters": {"scenario": "roundabout", "seed": 5, "image_size": 64, "turn_signals": True}},
+        {"kind": "policy", "parameters": {"policy": str(untrained_policy), "episodes": 2}, "exit_when_finished": True},
+    ]})
+    with GraphRunner(specs) as runner:
+        assert runner.spin(timeout_s=120) == "finished"
+        assert runner.node("road_policy").episodes_done == 0  # stopped at the first observation, drove nothing
+
+
 def test_policy_node_refuses_a_missing_policy_file(tmp_path):
     specs = parse_graph({"nodes": [{"kind": "policy", "parameters": {"policy": str(tmp_path / "none.pt")}}]})
     with pytest.raises(RuntimeError, match="none.pt does not exist"):

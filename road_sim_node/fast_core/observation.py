@@ -17,13 +17,13 @@ from highway_env.envs.common.observation import KinematicObservation
 from highway_env.road.lane import AbstractLane
 from highway_env.vehicle.kinematics import Vehicle
 
+from msgs_json.vocabulary import DESTINATION_FEATURES
 from road_sim_node.fast_core.vehicles import FastMDPVehicle
 
 DIRECT_FEATURES = frozenset({"presence", "x", "y", "vx", "vy", "heading", "cos_h", "sin_h", "cos_d", "sin_d"})
 """Features computed here as ``Vehicle.to_dict`` computes them (the others fall back to it)."""
-DESTINATION_FEATURES = ("cos_d", "sin_d")
-"""The direction to the end of a vehicle's route: always in the ego's row, in the others' rows
-only with ``observe_intentions`` (their turn signals), zeros otherwise, as in ``to_dict``."""
+# DESTINATION_FEATURES (msgs_json.vocabulary): always in the ego's row, in the others' rows only
+# with ``observe_intentions`` (their turn signals), zeros otherwise, as in ``to_dict``.
 RELATIVE_FEATURES = ("x", "y", "vx", "vy")
 """Features that ``to_dict`` makes relative to an origin vehicle."""
 

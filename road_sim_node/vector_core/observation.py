@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from road_sim_node.fast_core.observation import (DESTINATION_FEATURES, DIRECT_FEATURES, FastKinematicObservation,
-                                                 destination_direction)
+from msgs_json.vocabulary import DESTINATION_FEATURES
+from road_sim_node.fast_core.observation import DIRECT_FEATURES, FastKinematicObservation, destination_direction
 from road_sim_node.vector_core import kernels as k
 
 

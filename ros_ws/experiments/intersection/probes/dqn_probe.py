@@ -13,10 +13,8 @@ steps every 8192 steps, and at the end evaluates the greedy policy on held-out s
          TARGET (target update interval, 512), EXPLORE (steps of epsilon decay, 6000),
          ROUTES=1 (observe every vehicle's destination direction, as plan_choice.py)
 """
-import csv
 import os
 import sys
-import time
 from pathlib import Path
 
 steps, seed, out = int(sys.argv[1]), int(sys.argv[2]), Path(sys.argv[3])
@@ -30,42 +28,11 @@ if os.environ.get("ROUTES") == "1":
     envs.KINEMATICS_OBSERVATION["features"] = [*envs.KINEMATICS_OBSERVATION["features"], "cos_d", "sin_d"]
     envs.KINEMATICS_OBSERVATION["observe_intentions"] = True
 
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
 from stable_baselines3 import DQN  # noqa: E402
-from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
 
+from probe_env import EpisodeLog, SessionEnv  # noqa: E402
 from road_policy_node.attention import EgoAttentionExtractor  # noqa: E402
-from road_policy_node.reward import RewardConfig, reward_terms  # noqa: E402
 from road_policy_node.train import learner_settings  # noqa: E402
-from road_sim_node.session import SimConfig, SimSession  # noqa: E402
-
-
-class SessionEnv(gym.Env):
-    def __init__(self, sim_seed: int, pool: int):
-        self.session = SimSession(SimConfig(scenario="intersection", core="vector", seed=sim_seed, frame_every=0,
-                                            seed_pool=pool, seed_pool_start=5, run_id="probe"))
-        first = self.session.reset(0, frame=False).observation
-        self.rows, self.columns = np.asarray(first["observation"]).shape
-        self.features = first["features"]
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (self.rows * self.columns,), np.float32)
-        self.action_space = gym.spaces.Discrete(self.session.action_count)
-        self.reward = RewardConfig(mode="baseline")
-        self.episode = 0
-
-    def reset(self, *, seed=None, options=None):
-        self.episode += 1
-        # Training draws from the pool (SB3 seeds the first reset with the learner's seed: ignored);
-        # the held-out evaluation names its seeds.
-        episode_seed = seed if not self.session.config.seed_pool else None
-        table = self.session.reset(self.episode, seed=episode_seed, frame=False).observation["observation"]
-        return np.asarray(table, np.float32).ravel(), {}
-
-    def step(self, action):
-        o = self.session.step(int(action), frame=False).observation
-        total = reward_terms(o["reward_terms"], o["outcome"], None, self.reward)["total"]
-        return (np.asarray(o["observation"], np.float32).ravel(), float(total), bool(o["terminated"]),
-                bool(o["truncated"]), {"outcome": o["outcome"]})
 
 
 learner_settings()
@@ -76,28 +43,7 @@ model = DQN("MlpPolicy", env, learning_rate=LR, buffer_size=BUFFER, learning_sta
             exploration_fraction=EXPLORE / steps, exploration_final_eps=0.05, seed=seed, device="cpu", verbose=0,
             policy_kwargs={"net_arch": [64, 64], "features_extractor_class": EgoAttentionExtractor,
                            "features_extractor_kwargs": {"vehicles": env.rows, "features": list(env.features)}})
-log = (out / "episodes.csv").open("w", newline="")
-writer = csv.writer(log)
-writer.writerow(["timesteps", "outcome"])
-outcomes = []
-
-
-class Log(BaseCallback):
-    def _on_step(self):
-        for done, info in zip(self.locals["dones"], self.locals["infos"]):
-            if done:
-                writer.writerow([self.num_timesteps, info["outcome"]])
-                outcomes.append((self.num_timesteps, info["outcome"] == "arrival"))
-        if self.num_timesteps % 8192 == 0:
-            log.flush()
-            recent = [ok for t, ok in outcomes if t > self.num_timesteps - 20000]
-            print(f"{time.strftime('%H:%M:%S')} dqn {self.num_timesteps} success(last 20k) "
-                  f"{np.mean(recent):.3f} n={len(recent)}", flush=True)
-        return True
-
-
-model.learn(total_timesteps=steps, callback=Log())
-log.close()
+model.learn(total_timesteps=steps, callback=EpisodeLog(out / "episodes.csv", "dqn"))
 model.save(out / "dqn.zip")
 
 held_out = SessionEnv(0, 0)

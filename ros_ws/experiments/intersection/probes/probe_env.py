@@ -1,0 +1,68 @@
+"""Shared by the learner probes (ppo_probe.py, dqn_probe.py): the simulator session as a gymnasium
+env with the baseline reward, and the episode log they write. Import it after choosing the
+observation (road_sim_node.envs.KINEMATICS_OBSERVATION), as the probes do."""
+import csv
+import time
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+
+from road_policy_node.reward import RewardConfig, reward_terms
+from road_sim_node.session import SimConfig, SimSession
+
+
+class SessionEnv(gym.Env):
+    """The intersection on the vector core. With ``pool`` > 0 every episode comes from the training
+    pool (2000 seeds from 5) and the seed SB3 passes to the first reset is ignored; with 0 the
+    caller names each episode's seed (held-out evaluation)."""
+
+    def __init__(self, sim_seed: int, pool: int = 2000):
+        self.session = SimSession(SimConfig(scenario="intersection", core="vector", seed=sim_seed, frame_every=0,
+                                            seed_pool=pool, seed_pool_start=5, run_id="probe"))
+        first = self.session.reset(0, frame=False).observation
+        self.rows, self.columns = np.asarray(first["observation"]).shape
+        self.features = first["features"]
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (self.rows * self.columns,), np.float32)
+        self.action_space = gym.spaces.Discrete(self.session.action_count)
+        self.reward = RewardConfig(mode="baseline")
+        self.episode = 0
+
+    def reset(self, *, seed=None, options=None):
+        self.episode += 1
+        episode_seed = seed if not self.session.config.seed_pool else None
+        table = self.session.reset(self.episode, seed=episode_seed, frame=False).observation["observation"]
+        return np.asarray(table, np.float32).ravel(), {}
+
+    def step(self, action):
+        o = self.session.step(int(action), frame=False).observation
+        total = reward_terms(o["reward_terms"], o["outcome"], None, self.reward)["total"]
+        return (np.asarray(o["observation"], np.float32).ravel(), float(total), bool(o["terminated"]),
+                bool(o["truncated"]), {"outcome": o["outcome"]})
+
+
+class EpisodeLog(BaseCallback):
+    """OUT/episodes.csv (timesteps, outcome) and, every 8192 steps, the success over the last 20k."""
+
+    def __init__(self, path, label: str):
+        super().__init__()
+        self.label = label
+        self.file = open(path, "w", newline="")
+        self.writer = csv.writer(self.file)
+        self.writer.writerow(["timesteps", "outcome"])
+        self.outcomes = []
+
+    def _on_step(self):
+        for done, info in zip(self.locals["dones"], self.locals["infos"]):
+            if done:
+                self.writer.writerow([self.num_timesteps, info["outcome"]])
+                self.outcomes.append((self.num_timesteps, info["outcome"] == "arrival"))
+        if self.num_timesteps % 8192 == 0:
+            self.file.flush()
+            recent = [ok for t, ok in self.outcomes if t > self.num_timesteps - 20000]
+            print(f"{time.strftime('%H:%M:%S')} {self.label} {self.num_timesteps} success(last 20k) "
+                  f"{np.mean(recent):.3f} n={len(recent)}", flush=True)
+        return True
+
+    def _on_training_end(self):
+        self.file.close()

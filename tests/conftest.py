@@ -12,6 +12,12 @@ os.environ["ROS_DOMAIN_ID"] = str(10 + os.getpid() % 90)
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
+# Before numpy is imported: stock highway-env computes the same numbers on every x86-64 CPU, which
+# the cores' bit-for-bit equivalence tests compare against (road_runtime/numerics.py says why).
+from road_runtime.numerics import pin_portable_math  # noqa: E402
+
+assert pin_portable_math(), "numpy was imported before tests/conftest.py: the portable math cannot be pinned"
+
 import pytest  # noqa: E402
 
 

@@ -70,6 +70,21 @@ def test_numpy_scalar_and_vector_math_agree_as_the_fast_core_assumes():
     assert all(math.sqrt(v.dot(v)) == float(np.linalg.norm(v)) for v in vectors)
 
 
+def test_numpy_uses_the_c_librarys_math_and_a_plain_dot_product_on_every_cpu():
+    """What road_runtime.numerics pins (tests/conftest.py, the `road` command): without it an
+    AVX-512 CPU gives numpy's own tan/arctan/arcsin/arctan2/power and an FMA dot product, and stock
+    highway-env drifts from the cores (and from itself on another machine) by millimetres."""
+    rng = np.random.default_rng(2)
+    x = np.concatenate([rng.uniform(-1, 1, 3000), rng.uniform(-10, 10, 3000)])
+    for v in x.tolist():
+        clipped = max(-1.0, min(1.0, v))
+        assert float(np.tan(v)) == math.tan(v) and float(np.arctan(v)) == math.atan(v), v
+        assert float(np.arcsin(clipped)) == math.asin(clipped) and float(np.arctan2(v, 0.7)) == math.atan2(v, 0.7), v
+        assert float(np.power(abs(v), 4.0)) == abs(v) ** 4.0, v
+    a, b = rng.normal(0, 50, (3000, 2)), rng.normal(0, 1, (3000, 2))
+    assert all(float(np.dot(p, q)) == float(p[0]) * float(q[0]) + float(p[1]) * float(q[1]) for p, q in zip(a, b))
+
+
 # --- lanes and the closest-lane search -------------------------------------------------------
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_fast_lanes_are_bit_identical_to_stock(scenario):

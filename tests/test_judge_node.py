@@ -221,7 +221,11 @@ def test_a_stopped_graph_server_stalls_neither_the_rule_judge_nor_an_explained_v
         collision_pub.publish(String(data=codec.encode("road/collision", {
             **{k: v for k, v in case.items() if k not in ("schema", "version")},
             "collision_id": f"{ns}/{number}", "bev_stamp": stamp})))
-        assert spin_until(executor, lambda: len(received) > count, timeout_s=15)
+        guard = rules.backend.judge_impl  # one guarded connection, shared by both judges
+        assert spin_until(executor, lambda: len(received) > count, timeout_s=15), (
+            f"no verdict for {ns}/{number} within 15 s; the guard: blocked={guard.blocked is not None}, "
+            f"reconnecting={guard.reconnecting is not None}, broken={guard.broken!r}, recoveries={guard.recoveries}; "
+            f"errors: rules {rules.errors}, vit {vit.errors}")
         return codec.decode(received[-1].data, "road/verdict"), time.monotonic() - sent
 
     pid = testing._server.process.pid

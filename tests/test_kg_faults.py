@@ -77,3 +77,44 @@ def test_a_stopped_server_costs_a_timeout_then_refusals_and_judging_resumes_when
     finally:
         os.kill(pid, signal.SIGCONT)
         guard.close()
+
+
+def test_a_reconnection_that_hangs_costs_no_judgement_more_than_its_timeout(loaded_data_dir, monkeypatch):
+    """A user's server dies and its port then accepts connections that are never answered (what a
+    frozen process's listening socket does): reconnecting sits out the driver's connect timeouts,
+    several seconds, and every judgement meanwhile is refused within its own timeout, naming why."""
+    import socket
+
+    from kg.bolt_store import PASSWORD_ENV, USER_ENV
+    from kg.server import FalkorDBServer
+
+    collision = samples.left_turn_vs_oncoming_straight()
+    server = FalkorDBServer(loaded_data_dir).start()
+    monkeypatch.setenv(USER_ENV, server.auth[0])
+    monkeypatch.setenv(PASSWORD_ENV, server.auth[1])
+    guard = GuardedRuleJudge(server.uri, call_timeout_s=0.5, retry_every_s=0.2)
+    black_hole = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    try:
+        guard.judge(collision)
+        os.kill(server.process.pid, signal.SIGKILL)
+        server.process.wait(timeout=10)
+        black_hole.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        black_hole.bind(("127.0.0.1", server.bolt_port))
+        black_hole.listen(64)  # never accepted: the kernel completes the handshake, nobody answers
+        errors, slowest, deadline = [], 0.0, time.monotonic() + 30
+        while time.monotonic() < deadline and not any("reconnecting for" in e for e in errors[-1:]):
+            started = time.monotonic()
+            with pytest.raises(KnowledgeGraphUnavailable) as refused:
+                guard.judge(collision)
+            slowest = max(slowest, time.monotonic() - started)
+            errors.append(str(refused.value))
+            time.sleep(0.1)
+        assert "reconnecting for" in errors[-1], errors[-5:]
+        assert guard.reconnecting is not None and not guard.reconnecting.done.is_set(), "the reconnection still hangs"
+        assert slowest < 1.5, f"a judgement waited {slowest:.1f}s (timeout 0.5 s): {errors}"
+    finally:
+        black_hole.close()  # the hanging connects now fail fast, so close() does not wait long
+        started = time.monotonic()
+        guard.close()
+        assert time.monotonic() - started < 20
+        server.stop()

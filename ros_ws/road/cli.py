@@ -8,7 +8,9 @@ import os
 import sys
 from pathlib import Path
 
+from road_runtime.numerics import pin_portable_math
 
+pin_portable_math()  # before numpy: the same episode from a seed on every x86-64 CPU (road_runtime/numerics.py)
 
 
 def _ros_defaults() -> None:

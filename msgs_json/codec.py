@@ -212,6 +212,20 @@ def check_structure(payload: Any, schema_id: str) -> None:
             _check_text(value, schema_id, parts)
 
 
+def _nested_deeper_than(payload: Any, limit: int) -> bool:
+    """Whether some value of ``payload`` sits more than ``limit`` levels deep (what
+    :func:`check_structure` refuses), walking the containers only: a cheap test before the walk that
+    names the path."""
+    stack = [(payload, 0)] if isinstance(payload, (dict, list)) else []
+    while stack:
+        value, depth = stack.pop()
+        items = value.values() if isinstance(value, dict) else value
+        if items and depth >= limit:  # its items are at depth + 1
+            return True
+        stack.extend((item, depth + 1) for item in items if isinstance(item, (dict, list)))
+    return False
+
+
 def _check_text(text: str, schema_id: str, parts: list, is_key: bool = False) -> None:
     try:
         text.encode("utf-8")
@@ -237,9 +251,10 @@ def decode(text: Any, schema_id: str, max_bytes: int = 0) -> dict:
         raise MessageError(schema_id, "$", f"nested deeper than {MAX_DEPTH} levels") from None
     except (ValueError, TypeError) as exc:
         raise MessageError(schema_id, "$", f"not valid JSON: {str(exc)[:200]}") from exc
-    # Cheap tests on the text spare most messages the walk: fewer brackets than MAX_DEPTH cannot
-    # nest deeper, and only a \\u escape can put a lone surrogate into a str decoded from UTF-8.
-    if text.count("[") + text.count("{") > MAX_DEPTH or "\\u" in text:
+    # Cheap tests spare most messages the full walk: only a \\u escape can put a lone surrogate into
+    # a str decoded from UTF-8, and fewer brackets than MAX_DEPTH cannot nest deeper (more, as in a
+    # collision event's tracks, get the containers-only depth test first).
+    if "\\u" in text or (text.count("[") + text.count("{") > MAX_DEPTH and _nested_deeper_than(payload, MAX_DEPTH)):
         check_structure(payload, schema_id)
     validate(payload, schema_id)
     return payload

@@ -98,6 +98,25 @@ def test_hostile_payloads_are_rejected_by_name(text, field, reason):
     assert caught.value.field == field and reason in caught.value.reason
 
 
+@pytest.mark.parametrize("depth", range(codec.MAX_DEPTH - 2, codec.MAX_DEPTH + 3))
+@pytest.mark.parametrize("innermost", [1, [], {}, [1, 2], {"k": "v"}])
+def test_the_quick_depth_test_draws_the_line_where_the_full_walk_does(depth, innermost):
+    """decode skips the path-naming walk when the containers-only test finds nothing too deep: the
+    two must agree at the limit, for scalars and for empty and full containers innermost."""
+    payload = innermost
+    for level in range(depth):
+        payload = [payload, 0] if level % 2 else {"k": payload, "n": 0}
+    payload = {"a": [3, payload], "b": {}}
+    try:
+        codec.check_structure(payload, "road/action")
+        too_deep = False
+    except MessageError:
+        too_deep = True
+    assert codec._nested_deeper_than(payload, codec.MAX_DEPTH) == too_deep
+    deepest = 2 + depth + (1 if isinstance(innermost, (list, dict)) and innermost else 0)  # its path's length
+    assert too_deep == (deepest > codec.MAX_DEPTH)
+
+
 def test_integer_fields_refuse_floats_deep_in_a_collision(collision_payload):
     bad = json.loads(json.dumps(collision_payload))
     bad["bev_stamp"]["nanosec"] = 5.0

@@ -4,8 +4,10 @@
 collisions, one at a time (p50, p99). (2) End to end: the sim node and the judge node each in their
 own process, a scripted aggressive driver and a listener in this process; latency from the
 collision's ``bev_stamp`` (taken by the sim once the step is simulated, before it renders and
-publishes the frame and the event) to the verdict's arrival here, over DDS. Goal: p99 under 20 ms
-end to end.
+publishes the frame and the event) to the verdict's arrival here, over DDS. The simulator runs as it
+does in training (``road policy train``): the vector core, impact frames only (``--frame-every 0``);
+``--frame-every 1`` measures a graph that also streams a frame every step, as ``road demo`` does.
+Goal (issue 14): p99 at most 15 ms end to end.
 """
 
 from __future__ import annotations
@@ -20,6 +22,9 @@ from rclpy.node import Node
 from msgs_json import topics
 from msgs_json.vocabulary import SCENARIOS
 from road_runtime.ros_support import MessageGate
+
+
+GOAL_P99_MS = 15.0
 
 
 def percentiles(values_ms: list[float]) -> str:
@@ -96,13 +101,15 @@ class VerdictTimer(Node):
         self.backend_ms.append(verdict["latency_ms"])
 
 
-def bench_end_to_end(scenario: str, count: int, seed: int, backend: str) -> VerdictTimer:
+def bench_end_to_end(scenario: str, count: int, seed: int, backend: str, core: str = "vector",
+                     frame_every: int = 0) -> VerdictTimer:
     from road.graph import NodeSpec, parse_graph
     from road.launch import GraphRunner, freeze_startup_heap, start_node_process
     from road_runtime.processes import stop_children
 
     children = [
-        start_node_process(NodeSpec("sim", "road_sim", "", {"scenario": scenario, "seed": seed, "density": 1.5}),
+        start_node_process(NodeSpec("sim", "road_sim", "", {"scenario": scenario, "seed": seed, "density": 1.5,
+                                                             "core": core, "frame_every": frame_every}),
                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
         start_node_process(NodeSpec("judge", "road_judge", "", {"backend": backend, "scenarios": [scenario]}),
                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True),
@@ -131,10 +138,11 @@ def bench_judge(args) -> int:
         print(f"{scenario:<13} ViT predict, one pass:            {percentiles(bench_vit(scenario, frames, False))}"
               "  (what the judge node runs)")
         print(f"{scenario:<13} ViT predict, test-time turns:     {percentiles(bench_vit(scenario, frames, True))}")
-        print(f"[bench judge] {scenario}: end to end over DDS ({args.backend}) ...", file=sys.stderr, flush=True)
-        timer = bench_end_to_end(scenario, args.collisions, args.seed, args.backend)
+        print(f"[bench judge] {scenario}: end to end over DDS ({args.backend} judge; {args.core} core, frame_every "
+              f"{args.frame_every}) ...", file=sys.stderr, flush=True)
+        timer = bench_end_to_end(scenario, args.collisions, args.seed, args.backend, args.core, args.frame_every)
         print(f"{scenario:<13} stamp -> collision event here:   {percentiles(timer.event_ms)}  (sim render/publish, one hop)")
         print(f"{scenario:<13} judge node, receipt -> verdict:  {percentiles(timer.backend_ms)}")
         print(f"{scenario:<13} collision event -> verdict (DDS): {percentiles(timer.latencies_ms)}"
-              f"  goal p99 < 20 ms: {'met' if np.percentile(timer.latencies_ms, 99) < 20 else 'NOT met'}")
+              f"  goal p99 <= {GOAL_P99_MS:g} ms: {'met' if np.percentile(timer.latencies_ms, 99) <= GOAL_P99_MS else 'NOT met'}")
     return 0

@@ -216,11 +216,16 @@ def build_parser() -> argparse.ArgumentParser:
     b_judge = benches.add_parser("judge", help="ViT latency per collision and collision -> verdict latency over DDS",
                                  description="Measures the shipped ViT's predict time on real collision frames (p50/p99) "
                                              "and, with sim and judge nodes in their own processes, the time from a "
-                                             "collision event's BEV stamp to its verdict's arrival (goal: p99 < 20 ms).")
+                                             "collision event's BEV stamp to its verdict's arrival (goal: p99 <= 15 ms). "
+                                             "The simulator runs as in training: vector core, impact frames only.")
     b_judge.add_argument("--scenario", choices=[*SCENARIOS, "both"], default="both")
     b_judge.add_argument("--collisions", type=int, default=100, help="collisions per measurement (default 100)")
     b_judge.add_argument("--backend", choices=JUDGE_BACKENDS, default="vit", help="judge backend of the end-to-end run")
     b_judge.add_argument("--seed", type=int, default=0)
+    b_judge.add_argument("--core", choices=CORES, default="vector", help="simulation core of the end-to-end run (default vector)")
+    b_judge.add_argument("--frame-every", type=int, default=0, choices=[0, 1],
+                         help="sim node frame_every of the end-to-end run: 0 impact frames only, as in training "
+                              "(default); 1 a frame every step, as road demo")
     b_judge.set_defaults(func=cmd_bench_judge)
     b_train = benches.add_parser("train", help="PPO steps/s through the graph (1 and 2 simulators) against PPO without it",
                                  description="Times road policy train's learner, judges and simulator processes (1 and 2 "

@@ -11,7 +11,8 @@ steps every 8192 steps, and at the end evaluates the greedy policy on held-out s
     python dqn_probe.py STEPS SEED OUT
     env: GAMMA (default 0.95, rl-agents' intersection setting), LR (5e-4), BUFFER (15000),
          TARGET (target update interval, 512), EXPLORE (steps of epsilon decay, 6000),
-         ROUTES=1 (observe every vehicle's destination direction, as plan_choice.py)
+         ROUTES=1 (observe every vehicle's destination direction, as plan_choice.py),
+         EGO_ORIGIN=random (the ego on any arm, as `road experiment --ego-origin random`)
 """
 import os
 import sys
@@ -47,13 +48,14 @@ model.learn(total_timesteps=steps, callback=EpisodeLog(out / "episodes.csv", "dq
 model.save(out / "dqn.zip")
 
 held_out = SessionEnv(0, 0)
-counts = {}
-for episode_seed in range(5000, 5100):
-    observation, _ = held_out.reset(seed=episode_seed)
-    while True:
-        action, _ = model.predict(observation, deterministic=True)
-        observation, _, terminated, truncated, info = held_out.step(action)
-        if terminated or truncated:
-            counts[info["outcome"]] = counts.get(info["outcome"], 0) + 1
-            break
-print("held-out seeds 5000-5099, greedy:", counts, flush=True)
+FASTER = held_out.session.action_names.index("FASTER")
+for label, choose in (("greedy", lambda o: model.predict(o, deterministic=True)[0]), ("always FASTER", lambda o: FASTER)):
+    counts = {}
+    for episode_seed in range(5000, 5100):
+        observation, _ = held_out.reset(seed=episode_seed)
+        while True:
+            observation, _, terminated, truncated, info = held_out.step(choose(observation))
+            if terminated or truncated:
+                counts[info["outcome"]] = counts.get(info["outcome"], 0) + 1
+                break
+    print(f"held-out seeds 5000-5099, {label}:", counts, flush=True)

@@ -2,6 +2,7 @@
 env with the baseline reward, and the episode log they write. Import it after choosing the
 observation (road_sim_node.envs.KINEMATICS_OBSERVATION), as the probes do."""
 import csv
+import os
 import time
 
 import gymnasium as gym
@@ -15,11 +16,13 @@ from road_sim_node.session import SimConfig, SimSession
 class SessionEnv(gym.Env):
     """The intersection on the vector core. With ``pool`` > 0 every episode comes from the training
     pool (2000 seeds from 5) and the seed SB3 passes to the first reset is ignored; with 0 the
-    caller names each episode's seed (held-out evaluation)."""
+    caller names each episode's seed (held-out evaluation). ``EGO_ORIGIN`` (environment; default
+    south, as the experiments) is the ego's arm: ``random`` draws it per episode."""
 
     def __init__(self, sim_seed: int, pool: int = 2000):
         self.session = SimSession(SimConfig(scenario="intersection", core="vector", seed=sim_seed, frame_every=0,
-                                            seed_pool=pool, seed_pool_start=5, run_id="probe"))
+                                            seed_pool=pool, seed_pool_start=5, run_id="probe",
+                                            ego_origin=os.environ.get("EGO_ORIGIN", "south")))
         first = self.session.reset(0, frame=False).observation
         self.rows, self.columns = np.asarray(first["observation"]).shape
         self.features = first["features"]

@@ -315,6 +315,38 @@ class GraphVecEnv(VecEnv):
                     observations[index], _, _, _, self.reset_infos[index] = link.result()
         return np.stack(observations), np.array(rewards, dtype=np.float32), np.array(dones), infos
 
+    # --- one simulator at a time: road_policy_node.per_simulator_ppo acts on each as it answers ---
+    acts_per_simulator = True
+    """Offers the calls below, so a learner need not wait for every simulator before it acts."""
+
+    def send_step_to(self, index: int, action: int) -> None:
+        self.links[index].send_step(int(action))
+
+    def send_reset_to(self, index: int) -> None:
+        self.links[index].send_reset()
+
+    def wait_for_any(self, indices: list[int]) -> list[int]:
+        """Those of ``indices`` whose simulator has answered its last command (at least one)."""
+        links = self.links
+        if not any(links[i].ready() for i in indices):
+            self.graph.spin_until(lambda: any(links[i].ready() for i in indices), self.step_timeout_s,
+                                  f"step of any of {[links[i].namespace for i in indices]}")
+        return [i for i in indices if links[i].ready()]
+
+    def take_step(self, index: int) -> tuple[np.ndarray, float, bool, bool, dict]:
+        """The answer to a step: (observation, reward, terminated, truncated, info), as ``step_wait``
+        gives it for one simulator except that a finished episode's observation is its last one
+        (no reset is sent: ``send_reset_to`` then ``take_reset``)."""
+        observation, reward, terminated, truncated, info = self.links[index].result()
+        info["TimeLimit.truncated"] = truncated and not terminated
+        if terminated or truncated:
+            info["terminal_observation"] = observation
+        return observation, reward, terminated, truncated, info
+
+    def take_reset(self, index: int) -> np.ndarray:
+        observation, _, _, _, self.reset_infos[index] = self.links[index].result()
+        return observation
+
     def close(self) -> None:
         self.graph.close(self.links)
 

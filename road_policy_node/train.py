@@ -213,6 +213,7 @@ def make_callbacks(out: Path, config: TrainConfig, start_timesteps: int):
             self.bar = Progress(total=total, initial=self.model.num_timesteps, unit="step",
                                 desc=f"PPO {config.scenario}/{config.reward}/seed{config.seed}")
             self.returns = [0.0] * self.training_env.num_envs
+            self.counted = self.model.num_timesteps
             new = not self.log_path.exists()
             self.log = self.log_path.open("a", newline="")
             self.writer = csv.DictWriter(self.log, fieldnames=EPISODE_FIELDS)
@@ -220,7 +221,9 @@ def make_callbacks(out: Path, config: TrainConfig, start_timesteps: int):
                 self.writer.writeheader()
 
         def _on_step(self) -> bool:
-            self.bar.update(self.training_env.num_envs)
+            # By the step count, not one per call: PerSimulatorPPO calls once per simulator's step.
+            self.bar.update(self.model.num_timesteps - self.counted)
+            self.counted = self.model.num_timesteps
             for index, (reward, done, info) in enumerate(zip(self.locals["rewards"], self.locals["dones"], self.locals["infos"])):
                 self.returns[index] += float(reward)
                 if done:
@@ -292,10 +295,9 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
     numbers each simulator continues with (None: from 0). The graph behind it (simulator processes,
     judges) is the caller's: ``road.training_graph.open_graph_env`` for ``road policy train``.
     """
-    from stable_baselines3 import PPO
-
     from road_policy_node.attention import policy_kwargs
     from road_policy_node.graph_env import SimulatorDied, observation_layout
+    from road_policy_node.per_simulator_ppo import PerSimulatorPPO
     from road_policy_node.policy_io import save_policy
 
     config.validate()
@@ -327,7 +329,7 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
     with ExitStack() as stack:
         env, backend = open_env(config, stack, first_episodes)
         vehicles, features = observation_layout(config.scenario, config.turn_signals)
-        model = PPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
+        model = PerSimulatorPPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
                     batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, ent_coef=config.ent_coef,
                     seed=config.seed,
                     policy_kwargs=policy_kwargs(config.policy_net, config.net_arch, vehicles, list(features),

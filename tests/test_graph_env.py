@@ -4,11 +4,11 @@ import warnings
 
 import pytest
 from rclpy.parameter import Parameter
-from stable_baselines3 import PPO
 from stable_baselines3.common.env_checker import check_env
 
 from msgs_json.vocabulary import LIABILITY_RATIO, OUTCOMES
 from road_policy_node.graph_env import GraphDriveEnv, GraphVecEnv
+from road_policy_node.per_simulator_ppo import PerSimulatorPPO
 from road_policy_node.policy_io import PolicyFileError, load_policy, save_policy
 from road_policy_node.reward import RewardConfig
 from road_sim_node.node import SimNode
@@ -100,8 +100,9 @@ def test_tiny_ppo_trains_through_two_simulators_and_the_policy_reloads(ros_conte
     sims = [sim_node(ros_context, f"/vec{i}", seed=i) for i in range(2)]
     env = GraphVecEnv("intersection", ["/vec0", "/vec1"], RewardConfig(mode="baseline"), context=ros_context, extra_nodes=sims)
     try:
-        model = PPO("MlpPolicy", env, n_steps=64, batch_size=32, n_epochs=1, policy_kwargs={"net_arch": [16]},
-                    seed=0, device="cpu")
+        # road policy train's learner: with two simulators it acts on each as it answers.
+        model = PerSimulatorPPO("MlpPolicy", env, n_steps=64, batch_size=32, n_epochs=1, policy_kwargs={"net_arch": [16]},
+                                seed=0, device="cpu")
         model.learn(total_timesteps=256)
         assert model.num_timesteps >= 256
         assert sum(s.session.step_count for s in sims) > 0 and all(s.steps_applied > 0 for s in sims)

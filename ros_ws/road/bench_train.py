@@ -77,13 +77,12 @@ class SessionDriveEnv(gym.Env):
 
 
 def _ppo(env, config):
-    from stable_baselines3 import PPO
-
     from road_policy_node.attention import policy_kwargs
     from road_policy_node.graph_env import observation_layout
+    from road_policy_node.per_simulator_ppo import PerSimulatorPPO
 
     vehicles, features = observation_layout(config.scenario, config.turn_signals)
-    return PPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
+    return PerSimulatorPPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
                batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, seed=config.seed,
                policy_kwargs=policy_kwargs(config.policy_net, config.net_arch, vehicles, list(features),
                                            config.share_extractor),
@@ -112,15 +111,15 @@ class Run:
 def measure(scenario_config: dict, rounds: int) -> tuple[dict, dict]:
     """{name: PPO steps/s} of the limit and the graph with 1 and 2 simulators, played in alternating
     rounds (a machine whose load changes slows them alike), and {process: resident MB} at the end."""
-    from stable_baselines3.common.vec_env import DummyVecEnv
-
     from road.training_graph import SimulatorProcesses, build_graph_env
+    from road_policy_node.per_simulator_ppo import InProcessSimulators
     from road_policy_node.train import TrainConfig
 
     runs, pids = [], {}
     with ExitStack() as stack:
         limit_config = TrainConfig(sims=1, **scenario_config)
-        env = DummyVecEnv([lambda: SessionDriveEnv(limit_config.scenario, limit_config.core, limit_config.seed,
+        # The same learner as the graph's (PerSimulatorPPO's rollout and numpy forward pass).
+        env = InProcessSimulators([lambda: SessionDriveEnv(limit_config.scenario, limit_config.core, limit_config.seed,
                                                    limit_config.reward)])
         stack.callback(env.close)
         runs.append(Run("limit", _ppo(env, limit_config), limit_config))

@@ -1,14 +1,16 @@
 """``road bench train``: PPO steps/s of ``road policy train`` through the graph against the limit.
 
-The limit is SB3's PPO on the same driving environment in one process without the graph: a
-:class:`SessionDriveEnv` (the simulator session, the reward of ``road_policy_node.reward``, the rule
+The limit is ``road policy train``'s learner (SB3's PPO with ROAD's rollout,
+``road_policy_node.per_simulator_ppo``) on the same driving environment in one process without the
+graph: a :class:`SessionDriveEnv` (the simulator session, the reward of ``road_policy_node.reward``, the rule
 judge's liability at a crash, all in this process). The graph runs are what ``road policy train``
 builds, minus its checkpoints and logs: simulator nodes in their own processes, the in-process
 judges and the graph's vector environment, with 1 and with 2 simulators. All runs use the same
 network, rollout length and PPO settings; each first runs one rollout and update untimed (process
-start, discovery, kernel loading, torch's first calls), then the three take turns, one rollout and
-update each per round, for ``--rounds`` rounds (a machine whose load changes slows them alike). The
-resident memory of every process is printed at the end.
+start, discovery, kernel loading, torch's first calls), then they take turns, one rollout and
+update each per round, for ``--rounds`` rounds (a machine whose load changes slows them alike). A
+fourth configuration, the graph with 1 simulator on the torch policy's forward pass instead of the
+numpy copy's, measures what that copy saves. The resident memory of every process is printed at the end.
 Goals: graph with 1 simulator >= 0.8 of the limit; 2 simulators >= 1.6x one.
 """
 
@@ -123,14 +125,18 @@ def measure(scenario_config: dict, rounds: int) -> tuple[dict, dict]:
                                                    limit_config.reward)])
         stack.callback(env.close)
         runs.append(Run("limit", _ppo(env, limit_config), limit_config))
-        for sims in (1, 2):
+        for name, sims in (("graph 1", 1), ("graph 2", 2), ("graph 1, torch forward", 1)):
             config = TrainConfig(sims=sims, **scenario_config)
-            processes = stack.enter_context(SimulatorProcesses(config, f"bench_train_{sims}_{os.getpid()}", sims))
+            tag = name.split(",")[0].replace(" ", "_")
+            processes = stack.enter_context(SimulatorProcesses(config, f"bench_{tag}_{len(runs)}_{os.getpid()}", sims))
             graph_env, _ = build_graph_env(config, processes.namespaces, stack, config.reward,
                                            health_check=processes.check)
-            runs.append(Run(f"graph {sims}", _ppo(graph_env, config), config))
+            model = _ppo(graph_env, config)
+            if name.endswith("torch forward"):
+                model._numpy_policy = False  # PerSimulatorPPO's rollout on the torch policy: what numpy saves
+            runs.append(Run(name, model, config))
             for index, process in enumerate(processes.processes):
-                pids[f"simulator {sims}.{index}"] = process.pid
+                pids[f"simulator {len(runs) - 1}.{index}"] = process.pid
         for _ in range(rounds):
             for run in runs:
                 run.round()
@@ -153,11 +159,12 @@ def bench_train(args) -> int:
         rows.append((scenario, speeds, memory))
     print(f"PPO steps/s, {args.core} core, {args.policy_net} policy, rollout {args.n_steps}, rules judge; "
           f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
-    print(f"  {'scenario':<13} {'limit':>7} {'graph 1':>8} {'graph 2':>8} {'1/limit':>8} {'2/1':>6}")
+    print(f"  {'scenario':<13} {'limit':>7} {'graph 1':>8} {'graph 2':>8} {'1/limit':>8} {'2/1':>6} "
+          f"{'graph 1 torch':>14} {'numpy/torch':>12}")
     for scenario, speeds, _ in rows:
-        limit, one, two = speeds["limit"], speeds["graph 1"], speeds["graph 2"]
-        print(f"  {scenario:<13} {limit:>7.1f} {one:>8.1f} {two:>8.1f} {one / limit:>8.2f} {two / one:>6.2f}"
-              f"   (goals: 1/limit >= {GRAPH_GOAL}, 2/1 >= {TWO_SIMS_GOAL})")
+        limit, one, two, torch_one = (speeds[name] for name in ("limit", "graph 1", "graph 2", "graph 1, torch forward"))
+        print(f"  {scenario:<13} {limit:>7.1f} {one:>8.1f} {two:>8.1f} {one / limit:>8.2f} {two / one:>6.2f} "
+              f"{torch_one:>14.1f} {one / torch_one:>12.2f}   (goals: 1/limit >= {GRAPH_GOAL}, 2/1 >= {TWO_SIMS_GOAL})")
     print("resident memory at the end, MB")
     for scenario, _, memory in rows:
         print(f"  {scenario:<13} " + ", ".join(f"{name} {value:.0f}" for name, value in memory.items()))

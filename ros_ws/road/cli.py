@@ -231,7 +231,8 @@ def build_parser() -> argparse.ArgumentParser:
                                  description="Times road policy train's learner, judges and simulator processes (1 and 2 "
                                              "simulators, rules judge) against SB3 PPO on the same environment, core, network "
                                              "and rollout in one process without the graph (the limit); prints PPO steps/s, "
-                                             "graph/limit (goal >= 0.8) and 2 simulators / 1 (goal >= 1.6).")
+                                             "graph/limit (goal >= 0.8) and 2 simulators / 1 (goal >= 1.6), and what the "
+                                             "learner's numpy forward pass gains over torch's (graph, 1 simulator).")
     b_train.add_argument("--scenario", choices=[*SCENARIOS, "both"], default="both")
     b_train.add_argument("--core", choices=CORES, default="vector", help="simulation core (default vector)")
     b_train.add_argument("--n-steps", type=int, default=512, help="rollout length across simulators (default 512)")

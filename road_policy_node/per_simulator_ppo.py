@@ -30,6 +30,10 @@ from road_policy_node.numpy_policy import NumpyActorCritic
 
 
 class PerSimulatorPPO(PPO):
+    def _excluded_save_params(self) -> list[str]:
+        # The numpy copy is rebuilt from the policy; saved, SB3 would pickle it (and the policy in it).
+        return [*super()._excluded_save_params(), "_numpy_policy"]
+
     def collect_rollouts(self, env, callback, rollout_buffer, n_rollout_steps: int) -> bool:
         if not getattr(env, "acts_per_simulator", False):
             return super().collect_rollouts(env, callback, rollout_buffer, n_rollout_steps)
@@ -68,6 +72,12 @@ class PerSimulatorPPO(PPO):
                 done = terminated or truncated
                 self.num_timesteps += 1
                 if not self._on_step(callback, index, count, reward, done, info):
+                    if not done:
+                        observations[index], starts[index] = new_observation, False
+                    else:
+                        env.send_reset_to(index)
+                        resetting.add(index)
+                    self._settle(env, stepping, resetting, observations, starts)
                     return False
                 if done and info["TimeLimit.truncated"]:  # SB3's timeout bootstrap (its issue #633)
                     reward += self.gamma * float(forward(new_observation[None])[1][0])
@@ -96,6 +106,24 @@ class PerSimulatorPPO(PPO):
         callback.update_locals({"values": values, "dones": starts})
         callback.on_rollout_end()
         return True
+
+    def _settle(self, env, stepping: dict, resetting: set, observations: np.ndarray, starts: np.ndarray) -> None:
+        """A rollout stopped by a callback: take every answer still due (resetting a finished
+        episode), so that the simulators and ``_last_obs`` agree for whatever comes next."""
+        while stepping or resetting:
+            for index in env.wait_for_any([*stepping, *resetting]):
+                if index in resetting:
+                    resetting.discard(index)
+                    observations[index], starts[index] = env.take_reset(index), True
+                    continue
+                new_observation, _, terminated, truncated, _ = env.take_step(index)
+                del stepping[index]
+                if terminated or truncated:
+                    env.send_reset_to(index)
+                    resetting.add(index)
+                else:
+                    observations[index], starts[index] = new_observation, False
+        self._last_obs, self._last_episode_starts = observations, starts
 
     def _rollout_forward(self):
         """``observations -> (actions, values, log-probabilities)`` for this rollout: the numpy

@@ -186,3 +186,24 @@ def test_the_rollouts_draws_follow_the_policys_distribution_and_log_probabilitie
     assert np.allclose(frequencies, expected, atol=0.01), (frequencies, expected)
     assert np.allclose(log_probs, expected_log_probs[actions], atol=1e-5)
     assert np.allclose(values, expected_value, atol=1e-5)
+
+
+def test_a_callback_that_stops_the_rollout_leaves_simulators_and_learner_in_step(tmp_path):
+    class StopAt(BaseCallback):
+        def _on_step(self):
+            return self.num_timesteps < 25
+
+    env = AnswersInAnyOrder(3, 2)
+    model = PerSimulatorPPO("MlpPolicy", env, n_steps=20, batch_size=20, n_epochs=1, policy_kwargs={"net_arch": [8]},
+                            seed=0, device="cpu")
+    model.learn(total_timesteps=60, callback=StopAt())
+    assert not env.pending, "every command sent was answered and taken"
+    for index, countdown in enumerate(env.envs):
+        assert np.array_equal(model._last_obs[index], countdown._observation())
+    model.learn(total_timesteps=60, reset_num_timesteps=False)  # and training goes on from there
+    assert model.num_timesteps >= 60 + 25
+
+    model.save(tmp_path / "model.zip")  # the numpy copy is not pickled into the checkpoint
+    import zipfile
+    with zipfile.ZipFile(tmp_path / "model.zip") as archive:
+        assert "_numpy_policy" not in archive.read("data").decode()

@@ -30,6 +30,14 @@ from road_policy_node.numpy_policy import NumpyActorCritic
 
 
 class PerSimulatorPPO(PPO):
+    """SB3's PPO with ROAD's rollout; ``numpy_forward=False`` keeps the rollout's forward passes on
+    the torch policy (``road bench train`` measures what the numpy copy saves that way)."""
+
+    def __init__(self, *args, numpy_forward: bool = True, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._numpy_policy = None if numpy_forward else False
+        """The numpy copy of the policy (built at the first rollout), or False: torch's forward pass."""
+
     def _excluded_save_params(self) -> list[str]:
         # The numpy copy is rebuilt from the policy; saved, SB3 would pickle it (and the policy in it).
         return [*super()._excluded_save_params(), "_numpy_policy"]
@@ -129,7 +137,7 @@ class PerSimulatorPPO(PPO):
         """``observations -> (actions, values, log-probabilities)`` for this rollout: the numpy
         copy of the policy (its weights read now, after the last update) with the action drawn
         from its logits, or the torch policy itself where the numpy copy does not apply."""
-        numpy_policy = getattr(self, "_numpy_policy", None)
+        numpy_policy = self._numpy_policy
         if numpy_policy is None and isinstance(self.action_space, spaces.Discrete):
             try:
                 numpy_policy = self._numpy_policy = NumpyActorCritic(self.policy)

@@ -329,13 +329,12 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
     with ExitStack() as stack:
         env, backend = open_env(config, stack, first_episodes)
         vehicles, features = observation_layout(config.scenario, config.turn_signals)
-        model = PerSimulatorPPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
-                    batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, ent_coef=config.ent_coef,
-                    seed=config.seed,
-                    policy_kwargs=policy_kwargs(config.policy_net, config.net_arch, vehicles, list(features),
-                                                config.share_extractor),
-                    tensorboard_log=str(out / "tensorboard"),
-                    device="cpu", verbose=0)
+        model = PerSimulatorPPO("MlpPolicy", env, n_steps=config.n_steps // config.sims,
+                                learning_rate=config.learning_rate, batch_size=config.batch_size,
+                                n_epochs=config.n_epochs, gamma=config.gamma, ent_coef=config.ent_coef, seed=config.seed,
+                                policy_kwargs=policy_kwargs(config.policy_net, config.net_arch, vehicles, list(features),
+                                                            config.share_extractor),
+                                tensorboard_log=str(out / "tensorboard"), device="cpu", verbose=0)
         if resuming:
             model.set_parameters(str(checkpoint_path), device="cpu")  # weights + optimizer, no pickles
             model.num_timesteps = start

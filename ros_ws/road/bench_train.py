@@ -78,17 +78,17 @@ class SessionDriveEnv(gym.Env):
                 bool(observation["truncated"]), {"outcome": observation["outcome"]})
 
 
-def _ppo(env, config):
+def _ppo(env, config, numpy_forward: bool = True):
     from road_policy_node.attention import policy_kwargs
     from road_policy_node.graph_env import observation_layout
     from road_policy_node.per_simulator_ppo import PerSimulatorPPO
 
     vehicles, features = observation_layout(config.scenario, config.turn_signals)
     return PerSimulatorPPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
-               batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, seed=config.seed,
-               policy_kwargs=policy_kwargs(config.policy_net, config.net_arch, vehicles, list(features),
-                                           config.share_extractor),
-               device="cpu", verbose=0)
+                           batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, seed=config.seed,
+                           policy_kwargs=policy_kwargs(config.policy_net, config.net_arch, vehicles, list(features),
+                                                       config.share_extractor),
+                           device="cpu", verbose=0, numpy_forward=numpy_forward)
 
 
 class Run:
@@ -122,7 +122,7 @@ def measure(scenario_config: dict, rounds: int) -> tuple[dict, dict]:
         limit_config = TrainConfig(sims=1, **scenario_config)
         # The same learner as the graph's (PerSimulatorPPO's rollout and numpy forward pass).
         env = InProcessSimulators([lambda: SessionDriveEnv(limit_config.scenario, limit_config.core, limit_config.seed,
-                                                   limit_config.reward)])
+                                                           limit_config.reward)])
         stack.callback(env.close)
         runs.append(Run("limit", _ppo(env, limit_config), limit_config))
         for name, sims in (("graph 1", 1), ("graph 2", 2), ("graph 1, torch forward", 1)):
@@ -131,10 +131,7 @@ def measure(scenario_config: dict, rounds: int) -> tuple[dict, dict]:
             processes = stack.enter_context(SimulatorProcesses(config, f"bench_{tag}_{len(runs)}_{os.getpid()}", sims))
             graph_env, _ = build_graph_env(config, processes.namespaces, stack, config.reward,
                                            health_check=processes.check)
-            model = _ppo(graph_env, config)
-            if name.endswith("torch forward"):
-                model._numpy_policy = False  # PerSimulatorPPO's rollout on the torch policy: what numpy saves
-            runs.append(Run(name, model, config))
+            runs.append(Run(name, _ppo(graph_env, config, numpy_forward=not name.endswith("torch forward")), config))
             for index, process in enumerate(processes.processes):
                 pids[f"simulator {len(runs) - 1}.{index}"] = process.pid
         for _ in range(rounds):

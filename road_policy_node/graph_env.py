@@ -53,6 +53,11 @@ def flat_observation(observation: dict) -> np.ndarray:
     return np.asarray(observation["observation"], dtype=np.float32).reshape(-1)
 
 
+FIRST_RESET_RESEND_S = 5.0
+"""How long a link's first reset may go unanswered before it is sent again (a first reset can
+take seconds: the vector core compiles its kernels on first use)."""
+
+
 class StepTimeout(TimeoutError):
     pass
 
@@ -86,6 +91,10 @@ class SimLink:
         self.gate.subscribe(topics.COLLISION, self._on_collision)
         self.collisions: dict[str, dict] = {}
         self.fallbacks = 0
+        self.resets_resent = 0
+        self._first_reset: tuple[float, int | None] | None = None
+        """(when it was sent, its seed) of the first reset while no observation has come yet."""
+        self._answered_once = False
         self.features = tuple(features) if features is not None else None
         """The table's columns the learner was built for; a simulator publishing others is an error."""
 
@@ -103,7 +112,33 @@ class SimLink:
 
     def send_reset(self, seed: int | None = None) -> None:
         self.collisions.clear()
+        if not self._answered_once:
+            self._first_reset = (time.monotonic(), seed)
         self.client.send_reset(self.client.episode + 1, seed)
+
+    def resend_unanswered_first_reset(self) -> None:
+        """Send the first reset again if no answer came within FIRST_RESET_RESEND_S.
+
+        A subscriber to the actions is what the link waits for before its first reset. The
+        simulator can then take the reset before its observation publisher has matched this
+        link's subscriber, and a volatile topic does not deliver to a subscriber matched later.
+        That answer is lost; so is the reset, in effect (a full test run once waited 60 s for a
+        first reset, which this race would explain; not confirmed). The resend names the same
+        episode and seed, so a simulator that took both resets answers the same first observation
+        twice, and the second one is dropped as stale."""
+        if self._first_reset is None:
+            return
+        if self.observation is not None:
+            self._answered_once, self._first_reset = True, None
+            return
+        sent_at, seed = self._first_reset
+        if time.monotonic() - sent_at < FIRST_RESET_RESEND_S:
+            return
+        self.resets_resent += 1
+        self.node.get_logger().warning(f"the simulator in {self.namespace} did not answer the first reset within "
+                                       f"{FIRST_RESET_RESEND_S:.0f}s; sending it again (resent: {self.resets_resent})")
+        self._first_reset = (time.monotonic(), seed)
+        self.client.send_reset(self.client.episode, seed)
 
     def send_step(self, action: int) -> None:
         self.collisions.clear()
@@ -205,6 +240,12 @@ class _Graph:
             self.rclpy.try_shutdown(context=self.context)
 
 
+def _answered(link: SimLink) -> bool:
+    """Whether ``link``'s simulator has answered its last command; resends a lost first reset."""
+    link.resend_unanswered_first_reset()
+    return link.ready()
+
+
 def _rule_judge_or_none(fallback: str):
     if fallback != "rules":
         return None
@@ -235,7 +276,7 @@ class GraphDriveEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         self.link.send_reset(seed)
-        self.graph.spin_until(self.link.ready, self.step_timeout_s, f"reset of {self.link.namespace}")
+        self.graph.spin_until(lambda: _answered(self.link), self.step_timeout_s, f"reset of {self.link.namespace}")
         observation, _, _, _, info = self.link.result()
         return observation, info
 
@@ -273,7 +314,7 @@ class GraphVecEnv(VecEnv):
         self._actions = None
 
     def _wait(self, links, what: str) -> None:
-        self.graph.spin_until(lambda: all(link.ready() for link in links), self.step_timeout_s, what)
+        self.graph.spin_until(lambda: all([_answered(link) for link in links]), self.step_timeout_s, what)
 
     def reset(self):
         for index, link in enumerate(self.links):
@@ -329,7 +370,7 @@ class GraphVecEnv(VecEnv):
         """Those of ``indices`` whose simulator has answered its last command (at least one)."""
         links = self.links
         if not any(links[i].ready() for i in indices):
-            self.graph.spin_until(lambda: any(links[i].ready() for i in indices), self.step_timeout_s,
+            self.graph.spin_until(lambda: any([_answered(links[i]) for i in indices]), self.step_timeout_s,
                                   f"step of any of {[links[i].namespace for i in indices]}")
         return [i for i in indices if links[i].ready()]
 

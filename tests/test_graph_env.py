@@ -168,3 +168,29 @@ def test_a_learner_with_turn_signals_drives_a_simulator_with_them_and_refuses_on
     finally:
         env.close()
         plain.destroy_node()
+
+
+def test_a_first_reset_that_no_simulator_heard_is_sent_again(ros_context):
+    """The first reset can be lost to discovery (the simulator's observation publisher matched
+    after it answered); the link sends it again, same episode and seed, and the run starts."""
+    from road_policy_node.graph_env import FIRST_RESET_RESEND_S, SimLink, _answered, _Graph
+
+    graph = _Graph(ros_context)
+    link = SimLink(ros_context, "/lost_reset", RewardConfig(mode="baseline"), 1.0, "baseline")
+    graph.add(link.node)
+    sim = None
+    try:
+        link.send_reset(seed=7)  # nobody listens yet: this one is lost
+        sim = sim_node(ros_context, "/lost_reset", seed=1)
+        graph.add(sim)
+        graph.spin_until(lambda: _answered(link), FIRST_RESET_RESEND_S + 20, "the resent first reset")
+        assert link.resets_resent >= 1
+        assert (link.observation["episode"], link.observation["step"], link.observation["seed"]) == (0, 0, 7)
+        link.send_step(1)
+        graph.spin_until(link.ready, 20, "a step after it")
+        assert link.observation["step"] == 1
+    finally:
+        graph.executor.shutdown(timeout_sec=1.0)
+        link.close()
+        if sim is not None:
+            sim.destroy_node()

@@ -22,6 +22,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 from msgs_json import topics
 from road_policy_node.lockstep import LockStepClient
+from road_policy_node.per_simulator_ppo import step_info
 from road_runtime.ros_support import MessageGate, expected_node
 from road_policy_node.reward import RewardConfig, reward_terms
 from road_sim_node.session import SimConfig, make_env
@@ -321,12 +322,7 @@ class GraphVecEnv(VecEnv):
             link.send_reset(self._seeds[index])
         self._wait(self.links, "reset")
         self._reset_seeds()
-        observations = []
-        for index, link in enumerate(self.links):
-            observation, _, _, _, info = link.result()
-            observations.append(observation)
-            self.reset_infos[index] = info
-        return np.stack(observations)
+        return np.stack([self.take_reset(index) for index in range(len(self.links))])
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = actions
@@ -336,24 +332,19 @@ class GraphVecEnv(VecEnv):
     def step_wait(self):
         self._wait(self.links, "step")
         observations, rewards, dones, infos = [], [], [], []
-        finished = []
-        for link in self.links:
-            observation, reward, terminated, truncated, info = link.result()
-            info["TimeLimit.truncated"] = truncated and not terminated
-            if terminated or truncated:
-                info["terminal_observation"] = observation
-                finished.append(link)
+        for index in range(len(self.links)):
+            observation, reward, terminated, truncated, info = self.take_step(index)
             observations.append(observation)
             rewards.append(reward)
             dones.append(terminated or truncated)
             infos.append(info)
-        for link in finished:
-            link.send_reset()
+        finished = [index for index, done in enumerate(dones) if done]
+        for index in finished:
+            self.send_reset_to(index)
         if finished:
-            self._wait(finished, "reset")
-            for index, link in enumerate(self.links):
-                if link in finished:
-                    observations[index], _, _, _, self.reset_infos[index] = link.result()
+            self._wait([self.links[index] for index in finished], "reset")
+            for index in finished:
+                observations[index] = self.take_reset(index)
         return np.stack(observations), np.array(rewards, dtype=np.float32), np.array(dones), infos
 
     # --- one simulator at a time: road_policy_node.per_simulator_ppo acts on each as it answers ---
@@ -379,10 +370,7 @@ class GraphVecEnv(VecEnv):
         gives it for one simulator except that a finished episode's observation is its last one
         (no reset is sent: ``send_reset_to`` then ``take_reset``)."""
         observation, reward, terminated, truncated, info = self.links[index].result()
-        info["TimeLimit.truncated"] = truncated and not terminated
-        if terminated or truncated:
-            info["terminal_observation"] = observation
-        return observation, reward, terminated, truncated, info
+        return observation, reward, terminated, truncated, step_info(info, observation, terminated, truncated)
 
     def take_reset(self, index: int) -> np.ndarray:
         observation, _, _, _, self.reset_infos[index] = self.links[index].result()

@@ -128,7 +128,7 @@ class NumpyActorCritic:
     def refresh(self) -> None:
         """Copy the policy's current weights (after each update)."""
         policy = self.policy
-        for extractor in {id(self.pi_extractor): self.pi_extractor, id(self.vf_extractor): self.vf_extractor}.values():
+        for extractor in [self.pi_extractor] if self.shared else [self.pi_extractor, self.vf_extractor]:
             extractor.refresh()
         self.pi_layers = _layers(policy.mlp_extractor.policy_net) + _layers(policy.action_net)
         self.vf_layers = _layers(policy.mlp_extractor.value_net) + _layers(policy.value_net)

@@ -29,6 +29,15 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from road_policy_node.numpy_policy import NumpyActorCritic
 
 
+def step_info(info: dict, observation, terminated: bool, truncated: bool) -> dict:
+    """``info`` as an SB3 vector env hands over a step: whether a time limit ended it (for the value
+    bootstrap) and, when the episode ended, its last observation."""
+    info["TimeLimit.truncated"] = truncated and not terminated
+    if terminated or truncated:
+        info["terminal_observation"] = observation
+    return info
+
+
 class PerSimulatorPPO(PPO):
     """SB3's PPO with ROAD's rollout; ``numpy_forward=False`` keeps the rollout's forward passes on
     the torch policy (``road bench train`` measures what the numpy copy saves that way)."""
@@ -79,30 +88,27 @@ class PerSimulatorPPO(PPO):
                 action, value, log_prob = stepping.pop(index)
                 done = terminated or truncated
                 self.num_timesteps += 1
-                if not self._on_step(callback, index, count, reward, done, info):
-                    if not done:
-                        observations[index], starts[index] = new_observation, False
-                    else:
-                        env.send_reset_to(index)
-                        resetting.add(index)
-                    self._settle(env, stepping, resetting, observations, starts)
-                    return False
-                if done and info["TimeLimit.truncated"]:  # SB3's timeout bootstrap (its issue #633)
-                    reward += self.gamma * float(forward(new_observation[None])[1][0])
-                row = filled[index]
-                rollout_buffer.observations[row, index] = observations[index]
-                rollout_buffer.actions[row, index] = action
-                rollout_buffer.rewards[row, index] = reward
-                rollout_buffer.episode_starts[row, index] = starts[index]
-                rollout_buffer.values[row, index] = value
-                rollout_buffer.log_probs[row, index] = log_prob
-                filled[index] += 1
+                going_on = self._on_step(callback, index, count, reward, done, info)
+                if going_on:
+                    if done and info["TimeLimit.truncated"]:  # SB3's timeout bootstrap (its issue #633)
+                        reward += self.gamma * float(forward(new_observation[None])[1][0])
+                    row = filled[index]
+                    rollout_buffer.observations[row, index] = observations[index]
+                    rollout_buffer.actions[row, index] = action
+                    rollout_buffer.rewards[row, index] = reward
+                    rollout_buffer.episode_starts[row, index] = starts[index]
+                    rollout_buffer.values[row, index] = value
+                    rollout_buffer.log_probs[row, index] = log_prob
+                    filled[index] += 1
                 if done:
                     env.send_reset_to(index)  # its first observation is the next one, as SB3's auto-reset
                     resetting.add(index)
                 else:
                     observations[index], starts[index] = new_observation, False
                     ready_to_act.append(index)
+                if not going_on:  # a callback stopped training
+                    self._settle(env, stepping, resetting, observations, starts)
+                    return False
             ready_to_act = [index for index in ready_to_act if filled[index] < n_rollout_steps]
             if ready_to_act:
                 act(ready_to_act)
@@ -187,10 +193,8 @@ class InProcessSimulators(DummyVecEnv):
 
     def send_step_to(self, index: int, action: int) -> None:
         observation, reward, terminated, truncated, info = self.envs[index].step(int(action))
-        info = {**info, "TimeLimit.truncated": truncated and not terminated}
-        if terminated or truncated:
-            info["terminal_observation"] = observation
-        self._answers[index] = (observation, float(reward), terminated, truncated, info)
+        self._answers[index] = (observation, float(reward), terminated, truncated,
+                                step_info(dict(info), observation, terminated, truncated))
 
     def send_reset_to(self, index: int) -> None:
         self._answers[index], self.reset_infos[index] = self.envs[index].reset()

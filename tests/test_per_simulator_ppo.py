@@ -7,7 +7,7 @@ import pytest
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.vec_env import VecEnv
 
-from road_policy_node.per_simulator_ppo import InProcessSimulators, PerSimulatorPPO
+from road_policy_node.per_simulator_ppo import InProcessSimulators, PerSimulatorPPO, step_info
 
 
 class Countdown(gym.Env):
@@ -66,9 +66,8 @@ class AnswersInAnyOrder(VecEnv):
             command, action = self.pending.pop(index)
             if command == "step":
                 observation, reward, terminated, truncated, info = self.envs[index].step(action)
-                info = {"TimeLimit.truncated": truncated and not terminated,
-                        **({"terminal_observation": observation} if terminated or truncated else {})}
-                self.answers[index] = (observation, reward, terminated, truncated, info)
+                self.answers[index] = (observation, reward, terminated, truncated,
+                                       step_info(dict(info), observation, terminated, truncated))
             else:
                 self.answers[index] = self.envs[index].reset()[0]
         return chosen

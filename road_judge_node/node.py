@@ -70,8 +70,6 @@ class JudgeNode(Node):
         else:
             raise BackendError(f"backend must be 'vit' or 'rules', got {backend!r}")
         self.gate = MessageGate(self)
-        self.verdict_pub = self.gate.publisher(topics.VERDICT)
-        self.liability_pub = self.gate.publisher(topics.LIABILITY)
         self.frames: OrderedDict = OrderedDict()
         self.rejected_frames: OrderedDict = OrderedDict()
         """stamp -> why the frame was rejected, for the last FRAMES_KEPT bad frames."""
@@ -81,6 +79,10 @@ class JudgeNode(Node):
         self._last_error_log = -WARN_EVERY_S
         self.gate.subscribe(topics.BEV, self.on_frame)
         self.gate.subscribe(topics.COLLISION, self.on_collision)
+        # Publishers after the subscriptions: a driver waits for verdicts once it sees this node's verdict
+        # publisher, and a collision it sends from then on must find the subscription already there.
+        self.verdict_pub = self.gate.publisher(topics.VERDICT)
+        self.liability_pub = self.gate.publisher(topics.LIABILITY)
         steady_timer(self, 0.02, self._expire_pending)
         self.get_logger().info(f"judge ready: backend {backend}")
 

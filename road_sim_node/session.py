@@ -250,6 +250,7 @@ class SimSession:
         }
         self.action_names = [self.env.action_type.actions[k] for k in sorted(self.env.action_type.actions)]
         self.env.observer.take_progress()
+        self.renderer  # the map is drawn now, not on the first frame: that may be a collision's (about 20 ms)
         return self._result(obs, 0.0, False, False, stamp, frame)
 
     @property

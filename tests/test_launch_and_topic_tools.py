@@ -32,6 +32,35 @@ def test_single_process_graph_runs_until_the_driver_is_finished(executor, monkey
         assert driver.episodes_done == 2 and sum(driver.outcomes.values()) == 2
 
 
+def test_a_node_process_collects_and_freezes_its_heap_before_its_node_joins_the_graph(monkeypatch):
+    """Peers send to a node as soon as it is built; a full collection of the start-up heap after
+    that (about 250 ms in the judge) landed on the first collision's verdict."""
+    import gc
+
+    from road import launch
+
+    calls = []
+    monkeypatch.setattr(launch, "freeze_startup_heap", lambda: calls.append("collect and freeze"))
+    monkeypatch.setattr(gc, "freeze", lambda: calls.append("freeze the node's objects"))
+
+    class Runner:
+        def __init__(self, specs):
+            calls.append("build the node")
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            return None
+
+        def spin(self):
+            calls.append("spin")
+
+    monkeypatch.setattr(launch, "GraphRunner", Runner)
+    assert launch.run_node(parse_graph({"nodes": [{"kind": "sim"}]})[0]) == 0
+    assert calls == ["collect and freeze", "build the node", "freeze the node's objects", "spin"]
+
+
 def test_an_unknown_executor_is_named_before_any_command_starts():
     result = subprocess.run([*ROAD, "topic", "list"], env={**os.environ, "ROAD_EXECUTOR": "multi"},
                             capture_output=True, text=True, timeout=60)

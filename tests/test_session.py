@@ -360,3 +360,14 @@ def test_turn_signals_add_two_columns_and_leave_the_traffic_as_it_was():
     assert others_signal
     with pytest.raises(ValueError, match="turn_signals='yes'"):
         SimConfig(turn_signals="yes").validate()
+
+
+def test_the_map_is_drawn_at_the_first_reset_not_on_the_first_impact_frame():
+    """In training the first frame drawn is a collision's; drawing the map then added about 20 ms to
+    its verdict."""
+    session = SimSession(SimConfig(scenario="roundabout", seed=3, core="vector", frame_every=0))
+    assert session.reset(0, frame=False).bev is None
+    assert session._renderer is not None
+    canvas = session.renderer.canvas
+    session.reset(1, frame=False)
+    assert session.renderer.canvas is canvas  # drawn once per session, not per episode

@@ -30,7 +30,8 @@ GOAL_P99_MS = 15.0
 def percentiles(values_ms: list[float]) -> str:
     values = np.asarray(values_ms)
     return (f"n={len(values)} p50={np.percentile(values, 50):.2f} ms p90={np.percentile(values, 90):.2f} ms "
-            f"p99={np.percentile(values, 99):.2f} ms max={values.max():.2f} ms")
+            f"p99={np.percentile(values, 99):.2f} ms p99.9={np.percentile(values, 99.9):.2f} ms "
+            f"max={values.max():.2f} ms (#{int(values.argmax())})")
 
 
 def collision_frames(scenario: str, count: int, seed: int) -> list[np.ndarray]:

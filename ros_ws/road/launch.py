@@ -11,7 +11,7 @@ import sys
 import time
 from contextlib import contextmanager
 
-from road.graph import GraphError, NodeSpec, create_node
+from road.graph import GraphError, NodeSpec, create_node, node_class
 from road_runtime.processes import start_child, stop_children
 
 
@@ -227,10 +227,18 @@ def run_multi_process(specs: list[NodeSpec], timeout_s: float | None = None, sto
 
 
 def run_node(spec: NodeSpec) -> int:
-    """Body of ``road run``: one node in this process until it is finished or signalled."""
+    """Body of ``road run``: one node in this process until it is finished or signalled.
+
+    The start-up heap is collected and frozen *before* the node exists: its subscriptions match
+    the other processes' publishers as soon as it is built, so anything they send then waits for
+    whatever this process does before it spins. A collection of the judge's start-up heap there
+    (about 250 ms) was the single ~200 ms verdict of ``road bench judge``: its first collision.
+    """
     try:
+        node_class(spec.kind)  # the node's libraries (torch, timm, highway-env, numba) are imported now
+        freeze_startup_heap()
         with GraphRunner([spec]) as runner:
-            freeze_startup_heap()
+            gc.freeze()  # what building the node made (its model, its environment): exempt too, without a walk
             runner.spin()
     except (GraphError, ValueError, RuntimeError) as exc:  # bad parameter, missing model, unreachable KG
         print(f"road run {spec.kind}: {exc}", file=sys.stderr)

@@ -10,7 +10,9 @@ network, rollout length and PPO settings; each first runs one rollout and update
 start, discovery, kernel loading, torch's first calls), then they take turns, one rollout and
 update each per round, for ``--rounds`` rounds (a machine whose load changes slows them alike). A
 fourth configuration, the graph with 1 simulator on the torch policy's forward pass instead of the
-numpy copy's, measures what that copy saves. The resident memory of every process is printed at the end.
+numpy copy's, measures what that copy saves. Each run's wall time is also split into rollout
+and update (SB3's ``train()``, as long with any number of simulators), which shows which of the
+two holds a ratio back. The resident memory of every process is printed at the end.
 Goals: graph with 1 simulator >= 0.8 of the limit; 2 simulators >= 1.6x one.
 """
 
@@ -97,7 +99,15 @@ class Run:
     def __init__(self, name: str, model, config):
         self.name, self.model, self.config = name, model, config
         model.learn(total_timesteps=config.n_steps, reset_num_timesteps=True)  # untimed: first calls, discovery
-        self.seconds, self.steps = 0.0, 0
+        self.seconds, self.steps, self.update_seconds = 0.0, 0, 0.0
+        train = model.train
+
+        def timed_train() -> None:  # SB3's learn calls train() once per rollout: the update
+            start = time.perf_counter()
+            train()
+            self.update_seconds += time.perf_counter() - start
+
+        model.train = timed_train
 
     def round(self) -> None:
         before, start = self.model.num_timesteps, time.perf_counter()
@@ -109,10 +119,17 @@ class Run:
     def steps_per_s(self) -> float:
         return self.steps / max(self.seconds, 1e-9)
 
+    @property
+    def ms_per_step(self) -> tuple[float, float]:
+        """(rollout, update) wall time per PPO step [ms]: where a step's time goes."""
+        steps = max(self.steps, 1)
+        return 1000 * (self.seconds - self.update_seconds) / steps, 1000 * self.update_seconds / steps
+
 
 def measure(scenario_config: dict, rounds: int) -> tuple[dict, dict]:
-    """{name: PPO steps/s} of the limit and the graph with 1 and 2 simulators, played in alternating
-    rounds (a machine whose load changes slows them alike), and {process: resident MB} at the end."""
+    """{name: (PPO steps/s, rollout ms, update ms per step)} of the limit and the graph with 1 and 2
+    simulators, played in alternating rounds (a machine whose load changes slows them alike), and
+    {process: resident MB} at the end."""
     from road.training_graph import SimulatorProcesses, build_graph_env
     from road_policy_node.per_simulator_ppo import InProcessSimulators
     from road_policy_node.train import TrainConfig
@@ -139,7 +156,7 @@ def measure(scenario_config: dict, rounds: int) -> tuple[dict, dict]:
                 run.round()
         memory = {name: resident_mb(pid) for name, pid in pids.items()}
         memory["learners and judges (this process)"] = resident_mb()
-        return {run.name: run.steps_per_s for run in runs}, memory
+        return {run.name: (run.steps_per_s, *run.ms_per_step) for run in runs}, memory
 
 
 def bench_train(args) -> int:
@@ -159,9 +176,15 @@ def bench_train(args) -> int:
     print(f"  {'scenario':<13} {'limit':>7} {'graph 1':>8} {'graph 2':>8} {'1/limit':>8} {'2/1':>6} "
           f"{'graph 1 torch':>14} {'numpy/torch':>12}")
     for scenario, speeds, _ in rows:
-        limit, one, two, torch_one = (speeds[name] for name in ("limit", "graph 1", "graph 2", "graph 1, torch forward"))
+        limit, one, two, torch_one = (speeds[name][0] for name in ("limit", "graph 1", "graph 2", "graph 1, torch forward"))
         print(f"  {scenario:<13} {limit:>7.1f} {one:>8.1f} {two:>8.1f} {one / limit:>8.2f} {two / one:>6.2f} "
               f"{torch_one:>14.1f} {one / torch_one:>12.2f}   (goals: 1/limit >= {GRAPH_GOAL}, 2/1 >= {TWO_SIMS_GOAL})")
+    print("wall ms per PPO step, rollout + update; 'rollouts 2/1' is what two simulators gain on the rollout "
+          "alone (the update is the learner's, and as long for either)")
+    for scenario, speeds, _ in rows:
+        cells = "  ".join(f"{name} {speeds[name][1]:.2f} + {speeds[name][2]:.2f}"
+                          for name in ("limit", "graph 1", "graph 2"))
+        print(f"  {scenario:<13} {cells}  rollouts 2/1 {speeds['graph 1'][1] / max(speeds['graph 2'][1], 1e-9):.2f}")
     print("resident memory at the end, MB")
     for scenario, _, memory in rows:
         print(f"  {scenario:<13} " + ", ".join(f"{name} {value:.0f}" for name, value in memory.items()))

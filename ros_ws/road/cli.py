@@ -202,7 +202,7 @@ def build_parser() -> argparse.ArgumentParser:
                                            "and CPU time, with their ratios to stock (vector: goal >= 15); the ROS-free "
                                            "session on --core as the sim node drives it, with its time per step split into "
                                            "environment, impact capture, rendering, payloads, encoding and publishing "
-                                           "(goal: all but the environment <= 10 %% of it), with a frame every step and with "
+                                           "(goal: all but the environment <= 10 % of it), with a frame every step and with "
                                            "impact frames only; and the sim node in its own process driven over DDS "
                                            "(graph/env, goal >= 0.9).")
     b_sim.add_argument("--scenario", choices=[*SCENARIOS, "both"], default="both")
@@ -232,7 +232,9 @@ def build_parser() -> argparse.ArgumentParser:
                                              "simulators, rules judge) against SB3 PPO on the same environment, core, network "
                                              "and rollout in one process without the graph (the limit); prints PPO steps/s, "
                                              "graph/limit (goal >= 0.8) and 2 simulators / 1 (goal >= 1.6), and what the "
-                                             "learner's numpy forward pass gains over torch's (graph, 1 simulator).")
+                                             "learner's numpy forward pass gains over torch's (graph, 1 simulator); then each "
+                                             "configuration's wall time per PPO step split into rollout and update, and what "
+                                             "two simulators gain on the rollout alone.")
     b_train.add_argument("--scenario", choices=[*SCENARIOS, "both"], default="both")
     b_train.add_argument("--core", choices=CORES, default="vector", help="simulation core (default vector)")
     b_train.add_argument("--n-steps", type=int, default=512, help="rollout length across simulators (default 512)")

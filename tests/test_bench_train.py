@@ -4,7 +4,7 @@ import pytest
 
 from road.bench_train import Run
 from road_policy_node.per_simulator_ppo import InProcessSimulators, PerSimulatorPPO
-from tests.test_per_simulator_ppo import Countdown
+from test_per_simulator_ppo import Countdown  # a gym env whose observations name env, episode and step
 
 
 def test_a_runs_time_per_step_splits_into_rollout_and_update_of_its_timed_rounds_only():

@@ -21,7 +21,8 @@ reward. It writes OUT/episodes.csv during fine-tuning.
     python bc_warm_start.py N STEPS SEED OUT
     env: BALANCE (default 1), the label weights' exponent; ROUTES=1 observes every vehicle's
          destination direction (cos_d, sin_d with observe_intentions, as plan_choice.py);
-         EGO_ORIGIN as probe_env.py
+         CLOCK=1 adds a column with the ego's decisions so far in the episode (/ 10), so that a
+         policy can tell how long it has waited; EGO_ORIGIN as probe_env.py
 """
 import os
 import sys
@@ -38,6 +39,7 @@ if os.environ.get("ROUTES") == "1":
     envs.KINEMATICS_OBSERVATION["features"] = [*envs.KINEMATICS_OBSERVATION["features"], "cos_d", "sin_d"]
     envs.KINEMATICS_OBSERVATION["observe_intentions"] = True
 
+import gymnasium as gym  # noqa: E402
 import numpy as np  # noqa: E402
 import torch  # noqa: E402
 from stable_baselines3 import PPO  # noqa: E402
@@ -47,9 +49,38 @@ from probe_env import EpisodeLog, SessionEnv  # noqa: E402
 from road_policy_node.attention import policy_kwargs  # noqa: E402
 from road_policy_node.train import learner_settings  # noqa: E402
 
+
+
+class ClockedEnv(SessionEnv):
+    """The session env with a last column holding the decisions taken so far in the episode / 10."""
+
+    def __init__(self, *args):
+        super().__init__(*args)
+        self.features = [*self.features, "decision"]
+        self.columns += 1
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, (self.rows * self.columns,), np.float32)
+        self.decision = 0
+
+    def _clocked(self, flat):
+        table = flat.reshape(self.rows, self.columns - 1)
+        column = np.full((self.rows, 1), self.decision / 10, np.float32)
+        return np.concatenate([table, column], axis=1).ravel()
+
+    def reset(self, *, seed=None, options=None):
+        observation, info = super().reset(seed=seed, options=options)
+        self.decision = 0
+        return self._clocked(observation), info
+
+    def step(self, action):
+        observation, reward, terminated, truncated, info = super().step(action)
+        self.decision += 1
+        return self._clocked(observation), reward, terminated, truncated, info
+
+
+Env = ClockedEnv if os.environ.get("CLOCK") == "1" else SessionEnv
 learner_settings()
 torch.manual_seed(seed)
-by_seed = SessionEnv(0, 0)  # pool 0: each reset names its seed
+by_seed = Env(0, 0)  # pool 0: each reset names its seed
 SLOWER, FASTER = (by_seed.session.action_names.index(name) for name in ("SLOWER", "FASTER"))
 
 
@@ -98,7 +129,7 @@ for index, episode_seed in enumerate(range(5, 5 + count)):
 print(f"pool: shortest arriving wait, holds k=0..{MAX_HOLD}: {chosen.tolist()}; {len(xs)} steps to clone", flush=True)
 
 # 2. Clone the actor, fit the critic.
-train_env = SessionEnv(seed * 100, 2000)
+train_env = Env(seed * 100, 2000)
 model = PPO("MlpPolicy", DummyVecEnv([lambda: train_env]), n_steps=4096, batch_size=64, n_epochs=10, gamma=GAMMA,
             learning_rate=3e-4, seed=seed, device="cpu", verbose=0,
             policy_kwargs=policy_kwargs("attention", [64, 64], train_env.rows, list(train_env.features), False))

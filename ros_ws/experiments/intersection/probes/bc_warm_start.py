@@ -45,7 +45,7 @@ import torch  # noqa: E402
 from stable_baselines3 import PPO  # noqa: E402
 from stable_baselines3.common.vec_env import DummyVecEnv  # noqa: E402
 
-from probe_env import EpisodeLog, SessionEnv  # noqa: E402
+from probe_env import EpisodeLog, SessionEnv, held_out_outcomes  # noqa: E402
 from road_policy_node.attention import policy_kwargs  # noqa: E402
 from road_policy_node.train import learner_settings  # noqa: E402
 
@@ -159,26 +159,13 @@ for epoch in range(EPOCHS):
 
 
 # 3-4. Greedy on the held-out seeds, before and after fine-tuning.
-def held_out(label: str, choose) -> dict:
-    counts = {}
-    for episode_seed in range(5000, 5100):
-        observation, _ = by_seed.reset(seed=episode_seed)
-        while True:
-            observation, _, terminated, truncated, info = by_seed.step(choose(observation))
-            if terminated or truncated:
-                counts[info["outcome"]] = counts.get(info["outcome"], 0) + 1
-                break
-    print(f"held-out seeds 5000-5099, {label}: {dict(sorted(counts.items()))}", flush=True)
-    return counts
-
-
 def greedy(observation):
     return int(model.predict(observation, deterministic=True)[0])
 
 
-held_out("always FASTER", lambda observation: FASTER)
+held_out_outcomes(by_seed, "always FASTER", lambda observation: FASTER)
 oracle = sum(any(play(s, hold(k))[3] == "arrival" for k in range(MAX_HOLD + 1)) for s in range(5000, 5100))
 print(f"held-out seeds 5000-5099, some plan k=0..{MAX_HOLD} arrives (hindsight): {oracle}/100", flush=True)
-held_out("cloned, greedy", greedy)
+held_out_outcomes(by_seed, "cloned, greedy", greedy)
 model.learn(total_timesteps=steps, callback=EpisodeLog(out / "episodes.csv", "fine-tune"))
-held_out(f"cloned then PPO {model.num_timesteps} steps, greedy", greedy)
+held_out_outcomes(by_seed, f"cloned then PPO {model.num_timesteps} steps, greedy", greedy)

@@ -31,7 +31,7 @@ if os.environ.get("ROUTES") == "1":
 
 from stable_baselines3 import DQN  # noqa: E402
 
-from probe_env import EpisodeLog, SessionEnv  # noqa: E402
+from probe_env import EpisodeLog, SessionEnv, held_out_outcomes  # noqa: E402
 from road_policy_node.attention import EgoAttentionExtractor  # noqa: E402
 from road_policy_node.train import learner_settings  # noqa: E402
 
@@ -49,13 +49,5 @@ model.save(out / "dqn.zip")
 
 held_out = SessionEnv(0, 0)
 FASTER = held_out.session.action_names.index("FASTER")
-for label, choose in (("greedy", lambda o: model.predict(o, deterministic=True)[0]), ("always FASTER", lambda o: FASTER)):
-    counts = {}
-    for episode_seed in range(5000, 5100):
-        observation, _ = held_out.reset(seed=episode_seed)
-        while True:
-            observation, _, terminated, truncated, info = held_out.step(choose(observation))
-            if terminated or truncated:
-                counts[info["outcome"]] = counts.get(info["outcome"], 0) + 1
-                break
-    print(f"held-out seeds 5000-5099, {label}:", counts, flush=True)
+held_out_outcomes(held_out, "greedy", lambda observation: model.predict(observation, deterministic=True)[0])
+held_out_outcomes(held_out, "always FASTER", lambda observation: FASTER)

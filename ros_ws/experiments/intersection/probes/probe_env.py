@@ -1,5 +1,6 @@
-"""Shared by the learner probes (ppo_probe.py, dqn_probe.py): the simulator session as a gymnasium
-env with the baseline reward, and the episode log they write. Import it after choosing the
+"""Shared by the learner probes (ppo_probe.py, dqn_probe.py, bc_warm_start.py, plan_bandit.py): the
+simulator session as a gymnasium env with the baseline reward, the episode log they write, and
+their greedy play on the held-out seeds. Import it after choosing the
 observation (road_sim_node.envs.KINEMATICS_OBSERVATION), as the probes do."""
 import csv
 import os
@@ -42,6 +43,21 @@ class SessionEnv(gym.Env):
         total = reward_terms(o["reward_terms"], o["outcome"], None, self.reward)["total"]
         return (np.asarray(o["observation"], np.float32).ravel(), float(total), bool(o["terminated"]),
                 bool(o["truncated"]), {"outcome": o["outcome"]})
+
+
+def held_out_outcomes(env: SessionEnv, label: str, choose) -> dict:
+    """Outcome counts of ``choose(observation) -> action`` on the held-out seeds 5000-5099 (``env``
+    made with pool 0, so that each reset plays the seed it names); printed with ``label``."""
+    counts = {}
+    for episode_seed in range(5000, 5100):
+        observation, _ = env.reset(seed=episode_seed)
+        while True:
+            observation, _, terminated, truncated, info = env.step(choose(observation))
+            if terminated or truncated:
+                counts[info["outcome"]] = counts.get(info["outcome"], 0) + 1
+                break
+    print(f"held-out seeds 5000-5099, {label}: {dict(sorted(counts.items()))}", flush=True)
+    return counts
 
 
 class EpisodeLog(BaseCallback):

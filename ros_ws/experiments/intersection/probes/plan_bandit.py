@@ -66,7 +66,7 @@ class PlanEnv(gym.Env):
             discount *= GAMMA
             decision += 1
             if terminated or truncated:
-                return self.observation_space.sample() * 0, total, True, False, info
+                return np.zeros(self.observation_space.shape, np.float32), total, True, False, info
 
 
 learner_settings()

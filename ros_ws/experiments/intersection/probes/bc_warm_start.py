@@ -28,27 +28,20 @@ import os
 import sys
 from pathlib import Path
 
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from probe_env import EpisodeLog, SessionEnv, discounted_returns, held_out_outcomes, play_plan
+from road_policy_node.attention import policy_kwargs
+from road_policy_node.train import learner_settings
+
 count, steps, seed, out = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), Path(sys.argv[4])
 MAX_HOLD, GAMMA, EPOCHS = 3, 0.99, 30
 BALANCE = float(os.environ.get("BALANCE", "1"))
 out.mkdir(parents=True, exist_ok=True)
-
-import road_sim_node.envs as envs  # noqa: E402  (the observation is chosen before any env exists)
-
-if os.environ.get("ROUTES") == "1":
-    envs.KINEMATICS_OBSERVATION["features"] = [*envs.KINEMATICS_OBSERVATION["features"], "cos_d", "sin_d"]
-    envs.KINEMATICS_OBSERVATION["observe_intentions"] = True
-
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
-from stable_baselines3 import PPO  # noqa: E402
-from stable_baselines3.common.vec_env import DummyVecEnv  # noqa: E402
-
-from probe_env import EpisodeLog, SessionEnv, held_out_outcomes  # noqa: E402
-from road_policy_node.attention import policy_kwargs  # noqa: E402
-from road_policy_node.train import learner_settings  # noqa: E402
-
 
 
 class ClockedEnv(SessionEnv):
@@ -81,49 +74,30 @@ Env = ClockedEnv if os.environ.get("CLOCK") == "1" else SessionEnv
 learner_settings()
 torch.manual_seed(seed)
 by_seed = Env(0, 0)  # pool 0: each reset names its seed
-SLOWER, FASTER = (by_seed.session.action_names.index(name) for name in ("SLOWER", "FASTER"))
+FASTER = by_seed.session.action_names.index("FASTER")
+SLOWER = by_seed.session.action_names.index("SLOWER")
 
 
-def play(episode_seed: int, plan) -> tuple[list, list, list, str]:
-    """Observations, actions and rewards of one episode driven by ``plan(step) -> action``."""
-    observation, _ = by_seed.reset(seed=episode_seed)
-    observations, actions, rewards = [], [], []
-    while True:
-        action = plan(len(actions))
-        observations.append(observation)
-        actions.append(action)
-        observation, reward, terminated, truncated, info = by_seed.step(action)
-        rewards.append(reward)
-        if terminated or truncated:
-            return observations, actions, rewards, info["outcome"]
-
-
-def hold(k: int):
-    return lambda step: SLOWER if step < k else FASTER
-
-
-def discounted(rewards: list) -> list:
-    total, returns = 0.0, []
-    for reward in reversed(rewards):
-        total = reward + GAMMA * total
-        returns.append(total)
-    return returns[::-1]
+def play(episode_seed: int, k: int) -> tuple[list, list, list, str]:
+    """Observations, actions, rewards and outcome of "hold SLOWER for k, then FASTER" on a seed."""
+    observations, actions, rewards, info = play_plan(by_seed, by_seed.reset(seed=episode_seed)[0], k)
+    return observations, actions, rewards, info["outcome"]
 
 
 # 1. The shortest arriving wait per pool seed.
 xs, acts, targets, chosen = [], [], [], np.zeros(MAX_HOLD + 1, int)
 for index, episode_seed in enumerate(range(5, 5 + count)):
     for k in range(MAX_HOLD + 1):
-        observations, actions, rewards, outcome = play(episode_seed, hold(k))
+        observations, actions, rewards, outcome = play(episode_seed, k)
         if outcome == "arrival":
             break
     else:
         k = 0
-        observations, actions, rewards, outcome = play(episode_seed, hold(0))
+        observations, actions, rewards, outcome = play(episode_seed, 0)
     chosen[k] += 1
     xs += observations
     acts += actions
-    targets += discounted(rewards)
+    targets += discounted_returns(rewards, GAMMA)
     if index % 500 == 499:
         print(f"  {index + 1}/{count} pool seeds played", flush=True)
 print(f"pool: shortest arriving wait, holds k=0..{MAX_HOLD}: {chosen.tolist()}; {len(xs)} steps to clone", flush=True)
@@ -164,7 +138,7 @@ def greedy(observation):
 
 
 held_out_outcomes(by_seed, "always FASTER", lambda observation: FASTER)
-oracle = sum(any(play(s, hold(k))[3] == "arrival" for k in range(MAX_HOLD + 1)) for s in range(5000, 5100))
+oracle = sum(any(play(s, k)[3] == "arrival" for k in range(MAX_HOLD + 1)) for s in range(5000, 5100))
 print(f"held-out seeds 5000-5099, some plan k=0..{MAX_HOLD} arrives (hindsight): {oracle}/100", flush=True)
 held_out_outcomes(by_seed, "cloned, greedy", greedy)
 model.learn(total_timesteps=steps, callback=EpisodeLog(out / "episodes.csv", "fine-tune"))

@@ -18,22 +18,16 @@ import os
 import sys
 from pathlib import Path
 
+from stable_baselines3 import DQN
+
+from probe_env import EpisodeLog, SessionEnv, held_out_outcomes
+from road_policy_node.attention import EgoAttentionExtractor
+from road_policy_node.train import learner_settings
+
 steps, seed, out = int(sys.argv[1]), int(sys.argv[2]), Path(sys.argv[3])
 GAMMA, LR = float(os.environ.get("GAMMA", "0.95")), float(os.environ.get("LR", "5e-4"))
 BUFFER, TARGET, EXPLORE = int(os.environ.get("BUFFER", "15000")), int(os.environ.get("TARGET", "512")), int(os.environ.get("EXPLORE", "6000"))
 out.mkdir(parents=True, exist_ok=True)
-
-import road_sim_node.envs as envs  # noqa: E402  (the observation is chosen before any env exists)
-
-if os.environ.get("ROUTES") == "1":
-    envs.KINEMATICS_OBSERVATION["features"] = [*envs.KINEMATICS_OBSERVATION["features"], "cos_d", "sin_d"]
-    envs.KINEMATICS_OBSERVATION["observe_intentions"] = True
-
-from stable_baselines3 import DQN  # noqa: E402
-
-from probe_env import EpisodeLog, SessionEnv, held_out_outcomes  # noqa: E402
-from road_policy_node.attention import EgoAttentionExtractor  # noqa: E402
-from road_policy_node.train import learner_settings  # noqa: E402
 
 
 learner_settings()

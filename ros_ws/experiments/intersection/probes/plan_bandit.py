@@ -23,25 +23,19 @@ import os
 import sys
 from pathlib import Path
 
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from probe_env import EpisodeLog, SessionEnv, discounted_returns, play_plan
+from road_policy_node.attention import policy_kwargs
+from road_policy_node.train import learner_settings
+
 decisions, seed, out = int(sys.argv[1]), int(sys.argv[2]), Path(sys.argv[3])
 MAX_HOLD, GAMMA, WARM = int(os.environ.get("MAX_HOLD", "3")), 0.99, int(os.environ.get("WARM", "0"))
 out.mkdir(parents=True, exist_ok=True)
-
-import road_sim_node.envs as envs  # noqa: E402  (the observation is chosen before any env exists)
-
-if os.environ.get("ROUTES") == "1":
-    envs.KINEMATICS_OBSERVATION["features"] = [*envs.KINEMATICS_OBSERVATION["features"], "cos_d", "sin_d"]
-    envs.KINEMATICS_OBSERVATION["observe_intentions"] = True
-
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
-from stable_baselines3 import PPO  # noqa: E402
-from stable_baselines3.common.vec_env import DummyVecEnv  # noqa: E402
-
-from probe_env import EpisodeLog, SessionEnv  # noqa: E402
-from road_policy_node.attention import policy_kwargs  # noqa: E402
-from road_policy_node.train import learner_settings  # noqa: E402
 
 
 class PlanEnv(gym.Env):
@@ -52,21 +46,16 @@ class PlanEnv(gym.Env):
         self.rows, self.features = self.inner.rows, self.inner.features
         self.observation_space = self.inner.observation_space
         self.action_space = gym.spaces.Discrete(MAX_HOLD + 1)
-        names = self.inner.session.action_names
-        self.slower, self.faster = names.index("SLOWER"), names.index("FASTER")
 
     def reset(self, *, seed=None, options=None):
-        return self.inner.reset(seed=seed)
+        observation, info = self.inner.reset(seed=seed)
+        self.first_observation = observation
+        return observation, info
 
     def step(self, k):
-        total, discount, decision = 0.0, 1.0, 0
-        while True:
-            _, reward, terminated, truncated, info = self.inner.step(self.slower if decision < k else self.faster)
-            total += discount * reward
-            discount *= GAMMA
-            decision += 1
-            if terminated or truncated:
-                return np.zeros(self.observation_space.shape, np.float32), total, True, False, info
+        _, _, rewards, info = play_plan(self.inner, self.first_observation, int(k))
+        return (np.zeros(self.observation_space.shape, np.float32), discounted_returns(rewards, GAMMA)[0], True, False,
+                info)
 
 
 learner_settings()

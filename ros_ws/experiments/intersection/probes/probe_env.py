@@ -1,7 +1,9 @@
 """Shared by the learner probes (ppo_probe.py, dqn_probe.py, bc_warm_start.py, plan_bandit.py): the
 simulator session as a gymnasium env with the baseline reward, the episode log they write, and
-their greedy play on the held-out seeds. Import it after choosing the
-observation (road_sim_node.envs.KINEMATICS_OBSERVATION), as the probes do."""
+their greedy play on the held-out seeds, and open-loop plans ("hold SLOWER for k decisions, then
+FASTER") played with their rewards. ``ROUTES=1`` (environment) turns the session's turn signals on
+(``SimConfig.turn_signals``); a probe that changes road_sim_node.envs.KINEMATICS_OBSERVATION
+otherwise (ppo_probe.py) imports this after doing so."""
 import csv
 import os
 import time
@@ -18,12 +20,14 @@ class SessionEnv(gym.Env):
     """The intersection on the vector core. With ``pool`` > 0 every episode comes from the training
     pool (2000 seeds from 5) and the seed SB3 passes to the first reset is ignored; with 0 the
     caller names each episode's seed (held-out evaluation). ``EGO_ORIGIN`` (environment; default
-    south, as the experiments) is the ego's arm: ``random`` draws it per episode."""
+    south, as the experiments) is the ego's arm: ``random`` draws it per episode. ``ROUTES=1`` adds
+    every vehicle's destination direction (``cos_d``, ``sin_d``: the turn signals)."""
 
     def __init__(self, sim_seed: int, pool: int = 2000):
         self.session = SimSession(SimConfig(scenario="intersection", core="vector", seed=sim_seed, frame_every=0,
                                             seed_pool=pool, seed_pool_start=5, run_id="probe",
-                                            ego_origin=os.environ.get("EGO_ORIGIN", "south")))
+                                            ego_origin=os.environ.get("EGO_ORIGIN", "south"),
+                                            turn_signals=os.environ.get("ROUTES") == "1"))
         first = self.session.reset(0, frame=False).observation
         self.rows, self.columns = np.asarray(first["observation"]).shape
         self.features = first["features"]
@@ -43,6 +47,31 @@ class SessionEnv(gym.Env):
         total = reward_terms(o["reward_terms"], o["outcome"], None, self.reward)["total"]
         return (np.asarray(o["observation"], np.float32).ravel(), float(total), bool(o["terminated"]),
                 bool(o["truncated"]), {"outcome": o["outcome"]})
+
+
+def play_plan(env: SessionEnv, observation, k: int) -> tuple[list, list, list, dict]:
+    """Observations, actions, rewards and the last step's info of an episode that ``env`` has just
+    reset to ``observation``, driven by "hold SLOWER for ``k`` decisions, then FASTER"."""
+    names = env.session.action_names
+    slower, faster = names.index("SLOWER"), names.index("FASTER")
+    observations, actions, rewards = [], [], []
+    while True:
+        action = slower if len(actions) < k else faster
+        observations.append(observation)
+        actions.append(action)
+        observation, reward, terminated, truncated, info = env.step(action)
+        rewards.append(reward)
+        if terminated or truncated:
+            return observations, actions, rewards, info
+
+
+def discounted_returns(rewards: list, gamma: float) -> list:
+    """Each step's discounted return to the episode's end."""
+    total, returns = 0.0, []
+    for reward in reversed(rewards):
+        total = reward + gamma * total
+        returns.append(total)
+    return returns[::-1]
 
 
 def held_out_outcomes(env: SessionEnv, label: str, choose) -> dict:

@@ -16,23 +16,18 @@ and the oracle (some plan arrives).
 import os
 import sys
 
-import road_sim_node.envs as envs
+import gymnasium as gym
+import numpy as np
+import torch
 
-if os.environ.get("ROUTES") == "1":
-    envs.KINEMATICS_OBSERVATION["features"] = [*envs.KINEMATICS_OBSERVATION["features"], "cos_d", "sin_d"]
-    envs.KINEMATICS_OBSERVATION["observe_intentions"] = True
-
-import gymnasium as gym  # noqa: E402
-import numpy as np  # noqa: E402
-import torch  # noqa: E402
-
-from road_policy_node.attention import EgoAttentionExtractor  # noqa: E402
-from road_policy_node.hindsight import run_plan  # noqa: E402
-from road_sim_node.session import SimConfig, SimSession  # noqa: E402
+from road_policy_node.attention import EgoAttentionExtractor
+from road_policy_node.hindsight import run_plan
+from road_sim_node.session import SimConfig, SimSession
 
 count = int(sys.argv[1])
 max_hold = int(sys.argv[2]) if len(sys.argv) > 2 else 3
-session = SimSession(SimConfig(scenario="intersection", core="vector", frame_every=0))
+session = SimSession(SimConfig(scenario="intersection", core="vector", frame_every=0,
+                               turn_signals=os.environ.get("ROUTES") == "1"))
 
 
 features: list = []

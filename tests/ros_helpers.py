@@ -16,10 +16,16 @@ class Probe(Node):
     def __init__(self, context, watch=(topics.BEV, topics.OBSERVATION, topics.COLLISION, topics.EPISODE, topics.DIAGNOSTICS), namespace=None):
         super().__init__("road_test_probe", context=context, namespace=namespace)
         self.received = {t.name: deque(maxlen=500) for t in watch}
+        """The last 500 messages per topic; count arrivals with ``arrivals``, which the cap does not stop."""
+        self.arrivals = {t.name: 0 for t in watch}
         for topic in watch:
             self.create_subscription(MESSAGE_CLASSES[topic.msg_type], topic.name,
-                                     lambda msg, name=topic.name: self.received[name].append(msg), qos(topic))
+                                     lambda msg, name=topic.name: self._take(name, msg), qos(topic))
         self.action_pub = self.create_publisher(String, topics.ACTION.name, qos(topics.ACTION))
+
+    def _take(self, name: str, msg) -> None:
+        self.received[name].append(msg)
+        self.arrivals[name] += 1
 
     def payloads(self, topic) -> list[dict]:
         return [codec.decode(m.data, topic.schema) for m in self.received[topic.name]]

@@ -215,18 +215,18 @@ def test_a_stopped_graph_server_stalls_neither_the_rule_judge_nor_an_explained_v
     def verdict(ns: str, number: int) -> tuple[dict, float]:
         stamp = {"sec": 300 + number, "nanosec": 0}
         collision_pub, bev_pub = publishers[ns]
-        received = probes[ns].received[topics.VERDICT.name]
-        count, sent = len(received), time.monotonic()
+        probe = probes[ns]
+        count, sent = probe.arrivals[topics.VERDICT.name], time.monotonic()
         bev_pub.publish(image_message(frame, stamp))
         collision_pub.publish(String(data=codec.encode("road/collision", {
             **{k: v for k, v in case.items() if k not in ("schema", "version")},
             "collision_id": f"{ns}/{number}", "bev_stamp": stamp})))
         guard = rules.backend.judge_impl  # one guarded connection, shared by both judges
-        assert spin_until(executor, lambda: len(received) > count, timeout_s=15), (
+        assert spin_until(executor, lambda: probe.arrivals[topics.VERDICT.name] > count, timeout_s=15), (
             f"no verdict for {ns}/{number} within 15 s; the guard: blocked={guard.blocked is not None}, "
             f"reconnecting={guard.reconnecting is not None}, broken={guard.broken!r}, recoveries={guard.recoveries}; "
             f"errors: rules {rules.errors}, vit {vit.errors}")
-        return codec.decode(received[-1].data, "road/verdict"), time.monotonic() - sent
+        return codec.decode(probe.received[topics.VERDICT.name][-1].data, "road/verdict"), time.monotonic() - sent
 
     pid = testing._server.process.pid
     try:
@@ -246,6 +246,9 @@ def test_a_stopped_graph_server_stalls_neither_the_rule_judge_nor_an_explained_v
                 if answer["error"] is None and (ns == "/rules" or answer["explanation"] is not None):
                     return answer
                 number += 1
+                # Paced as a client retrying would be: the blocked call needs 0.1-0.3 s after SIGCONT
+                # (measured), and unpaced this loop sent about 1700 events a second meanwhile.
+                spin_until(executor, lambda: False, timeout_s=0.02)
             raise AssertionError(f"{ns}: judging did not resume: {answer}")
 
         assert whole("/rules", 10)["liability_class"] is not None

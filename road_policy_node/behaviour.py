@@ -301,13 +301,12 @@ def _policy_actor(policy, scenario: str, seed: int = 0):
 
         return (lambda observation: current["driver"].act(observation)), start_episode, False
 
-    from road_policy_node.graph_env import flat_observation
     from road_policy_node.policy_io import load_policy
 
     loaded = load_policy(policy)
     if loaded.metadata["scenario"] != scenario:
         raise ValueError(f"policy {policy} was trained on {loaded.metadata['scenario']}, not {scenario}")
-    return (lambda observation: loaded.act(flat_observation(observation))), None, bool(loaded.metadata.get("turn_signals", False))
+    return loaded.driver(), None, bool(loaded.metadata.get("turn_signals", False))
 
 
 def _run_policy_episode(sessions, actor, seed: int, episode: int = 0, on_step=None) -> EpisodeBehaviour:

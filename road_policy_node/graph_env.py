@@ -49,6 +49,13 @@ def scenario_spaces(scenario: str, turn_signals: bool = False) -> tuple[gym.spac
     return observation_space, gym.spaces.Discrete(int(env.action_space.n))
 
 
+@functools.cache
+def scenario_action_names(scenario: str) -> tuple[str, ...]:
+    """The scenario's action names by index (road/observation's ``action_names``)."""
+    env = make_env(SimConfig(scenario=scenario))
+    return tuple(env.action_type.actions[k] for k in sorted(env.action_type.actions))
+
+
 def flat_observation(observation: dict) -> np.ndarray:
     """The policy's input: the road/observation Kinematics table as one float32 vector."""
     return np.asarray(observation["observation"], dtype=np.float32).reshape(-1)

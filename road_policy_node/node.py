@@ -8,7 +8,6 @@ from __future__ import annotations
 
 from rcl_interfaces.msg import ParameterDescriptor
 
-from road_policy_node.graph_env import flat_observation
 from road_policy_node.lockstep import LockStepDriver
 from road_policy_node.policy_io import load_policy
 
@@ -27,6 +26,7 @@ class PolicyNode(LockStepDriver):
         if not path:
             raise ValueError("parameter 'policy' is required: the path of a policy.pt file")
         self.policy = load_policy(path)  # PolicyFileError names the file
+        self.drive = self.policy.driver(self.deterministic)
         self.scenario = self.policy.metadata["scenario"]
         self.get_logger().info(f"acting with {path} ({self.scenario}, {self.policy.metadata.get('reward')} reward)")
 
@@ -41,7 +41,7 @@ class PolicyNode(LockStepDriver):
                                     f"{observation['features']} (its turn_signals parameter); stopping")
             self.finished = True
             return observation["action_names"].index("IDLE")
-        return self.policy.act(flat_observation(observation), self.deterministic)
+        return self.drive(observation)
 
 
 def main(args=None) -> int:

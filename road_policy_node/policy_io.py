@@ -49,8 +49,25 @@ class LoadedPolicy:
         """The observation table's columns the policy was trained on (turn signals or not)."""
 
     def act(self, observation: np.ndarray, deterministic: bool = True) -> int:
+        """The network's action for a flat observation: a map action, or a plan's hold for a plan policy."""
         action, _ = self.policy.predict(np.asarray(observation, dtype=np.float32), deterministic=deterministic)
         return int(action)
+
+    @property
+    def plans(self) -> bool:
+        """Whether the policy chooses a plan per episode (road_policy_node.plans) rather than an action per step."""
+        return self.metadata.get("action", "step") == "plan"
+
+    def driver(self, deterministic: bool = True):
+        """``act(road/observation payload) -> the map's action index`` for one stream of episodes:
+        the network's action itself, or for a plan policy the chosen plan's action at this step."""
+        from road_policy_node.graph_env import flat_observation
+
+        if self.plans:
+            from road_policy_node.plans import PlanDriver
+
+            return PlanDriver(lambda flat: self.act(flat, deterministic)).act
+        return lambda observation: self.act(flat_observation(observation), deterministic)
 
 
 def load_policy(path: str | Path) -> LoadedPolicy:
@@ -80,6 +97,16 @@ def load_policy(path: str | Path) -> LoadedPolicy:
     if not isinstance(turn_signals, bool):
         raise PolicyFileError(f"policy file {path} has turn_signals={turn_signals!r}; expected true or false")
     observation_space, action_space = scenario_spaces(metadata["scenario"], turn_signals)
+    action = metadata.get("action", "step")  # files from before plans chose an action per step
+    if action == "plan":
+        from road_policy_node.plans import plan_space
+
+        max_hold = metadata.get("max_hold")
+        if not isinstance(max_hold, int) or max_hold < 1:
+            raise PolicyFileError(f"policy file {path} is a plan policy with max_hold={max_hold!r}; expected an integer >= 1")
+        action_space = plan_space(max_hold)
+    elif action != "step":
+        raise PolicyFileError(f"policy file {path} names an unknown action {action!r}; expected step or plan")
     vehicles, features = observation_layout(metadata["scenario"], turn_signals)
     policy = ActorCriticPolicy(observation_space, action_space, lr_schedule=lambda _: 0.0,
                                **policy_kwargs(policy_net, metadata["net_arch"], vehicles, list(features),

@@ -87,6 +87,15 @@ class TrainConfig:
     turn_signals: bool = False
     """Observe every vehicle's destination direction: the ego's route, the others' turn signals
     (SimConfig.turn_signals); recorded in the policy, which then needs them to act."""
+    action: str = "step"
+    """step: one of the map's actions at every decision | plan: "hold SLOWER for k decisions, then
+    FASTER", k chosen from the episode's first observation (road_policy_node.plans). With plan, a
+    step of total_steps, n_steps and checkpoint_every is one plan, that is one episode."""
+    max_hold: int = 3
+    """plan: the longest hold; the plans are k = 0..max_hold."""
+    plan_start_seeds: int = 0
+    """plan: before PPO, fit the policy to every plan's outcome replayed on the pool's first this
+    many seeds (the supervised start; the probe's was 2000); 0: PPO from scratch."""
     kg_uri: str = ""
     """Rule backend's knowledge graph: '' embedded FalkorDB, bolt://..., or 'memory' (no server; for
     several training processes at once, since the embedded server's directory has one owner)."""
@@ -95,6 +104,7 @@ class TrainConfig:
         """ValueError naming the first field out of its range."""
         from msgs_json.vocabulary import CORES, JUDGE_BACKENDS, SCENARIOS
         from road_policy_node.attention import POLICY_NETS
+        from road_policy_node.plans import ACTIONS
         from road_policy_node.reward import REWARD_MODES
         from road_sim_node.session import check_fields, duration_check, ego_origin_check
 
@@ -121,6 +131,11 @@ class TrainConfig:
             (isinstance(self.turn_signals, bool), "turn_signals", "true or false"),
             (self.seed >= 0 and self.seed_pool >= 0 and self.seed_pool_start >= 0, "seed", "seed, seed_pool and seed_pool_start >= 0"),
             (all(isinstance(width, int) and width >= 1 for width in self.net_arch), "net_arch", "positive layer widths"),
+            (self.action in ACTIONS, "action", f"one of {ACTIONS}"),
+            (1 <= self.max_hold <= 10, "max_hold", "in [1, 10]"),
+            (self.plan_start_seeds == 0 or self.action == "plan", "plan_start_seeds", "0 unless action is plan"),
+            (0 <= self.plan_start_seeds <= (self.seed_pool or 100_000), "plan_start_seeds",
+             f">= 0 and at most the seed pool ({self.seed_pool})" if self.seed_pool else "in [0, 100000]"),
         ]
         check_fields(self, checks)
 
@@ -287,6 +302,47 @@ def learner_settings() -> None:
     torch.distributions.Distribution.set_default_validate_args(False)
 
 
+PLAN_START_TABLE = "plan_start.npz"
+"""Every plan's outcome on the supervised start's seeds (TrainConfig.plan_start_seeds)."""
+
+
+def plan_start_outcomes(config: TrainConfig, out: Path, progress: bool = True):
+    """Every plan replayed on the pool's first ``plan_start_seeds`` seeds, in this process, under the
+    run's reward (a crash's liability from the rules, the labels the ViT judge learned). Cached in
+    the run directory: a run stopped before its first checkpoint starts again without replaying."""
+    from road_policy_node.plans import load_outcomes, replay_plans, save_outcomes
+    from road_policy_node.session_env import SessionDriveEnv
+    from road_sim_node.session import SimConfig
+
+    path = out / PLAN_START_TABLE
+    seeds = list(range(config.seed_pool_start, config.seed_pool_start + config.plan_start_seeds))
+    if path.exists():
+        outcomes = load_outcomes(path)
+        if outcomes.seeds == seeds and outcomes.returns.shape[1] == config.max_hold + 1:
+            return outcomes
+    sim = SimConfig(scenario=config.scenario, core=config.core, density=config.density, duration=config.duration,
+                    ego_origin=config.ego_origin, turn_signals=config.turn_signals, frame_every=0,
+                    run_id=f"plan_start.seed{config.seed}")
+    outcomes = replay_plans(SessionDriveEnv(sim, config.reward_config()), seeds, config.max_hold, config.gamma, progress)
+    save_outcomes(outcomes, path)
+    return outcomes
+
+
+def start_from_plan_outcomes(model, outcomes, config: TrainConfig, out: Path) -> dict:
+    """Fit ``model``'s policy to the replayed outcomes (plans.fit_plan_start); the record goes to
+    ``plan_start.json`` and the manifest."""
+    from road_policy_node.plans import fit_plan_start, start_targets
+
+    targets, values = start_targets(outcomes)
+    record = {**outcomes.summary(), **fit_plan_start(model.policy, outcomes.observations, targets, values,
+                                                      seed=config.seed)}
+    atomic.write_json(out / "plan_start.json", record)
+    print(f"[road policy train] supervised start on {record['seeds']} replayed seeds: arrivals per hold "
+          f"{record['arrivals_per_hold']}, some plan arrives on {record['some_plan_arrives']}; greedy plan allowed "
+          f"by the target on {record['greedy_plan_allowed']:.1%}", file=sys.stderr)
+    return record
+
+
 def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
     """Train (or resume) into ``out``; returns the path of the final policy file.
 
@@ -296,8 +352,9 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
     judges) is the caller's: ``road.training_graph.open_graph_env`` for ``road policy train``.
     """
     from road_policy_node.attention import policy_kwargs
-    from road_policy_node.graph_env import SimulatorDied, observation_layout
+    from road_policy_node.graph_env import SimulatorDied, observation_layout, scenario_action_names
     from road_policy_node.per_simulator_ppo import PerSimulatorPPO
+    from road_policy_node.plans import PlanVecEnv
     from road_policy_node.policy_io import save_policy
 
     config.validate()
@@ -326,8 +383,12 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
         start = checkpoint_timesteps(checkpoint_path)
         first_episodes = _truncate_episode_log(out / "episodes.csv", start, config.sims)
         print(f"[road policy train] resuming {out} from step {start}", file=sys.stderr)
+    start_outcomes = plan_start_outcomes(config, out) if config.plan_start_seeds and not resuming else None
+    plan_start = json.loads((out / "plan_start.json").read_text()) if (out / "plan_start.json").exists() else None
     with ExitStack() as stack:
         env, backend = open_env(config, stack, first_episodes)
+        if config.action == "plan":
+            env = PlanVecEnv(env, config.max_hold, config.gamma, scenario_action_names(config.scenario))
         vehicles, features = observation_layout(config.scenario, config.turn_signals)
         model = PerSimulatorPPO("MlpPolicy", env, n_steps=config.n_steps // config.sims,
                                 learning_rate=config.learning_rate, batch_size=config.batch_size,
@@ -338,6 +399,8 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
         if resuming:
             model.set_parameters(str(checkpoint_path), device="cpu")  # weights + optimizer, no pickles
             model.num_timesteps = start
+        elif start_outcomes is not None:
+            plan_start = start_from_plan_outcomes(model, start_outcomes, config, out)
         remaining = max(0, config.total_steps - start)
         if remaining:
             progress = make_callbacks(out, config, start)
@@ -353,6 +416,9 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
             # The run's end is a checkpoint too: a run extended later (road experiment's rounds
             # towards convergence) continues from here rather than from the last interval.
             progress.save_checkpoint()
+            # The start's replay table (about 1 MB) matters only until a checkpoint holds the start;
+            # plan_start.json keeps its summary, and a committed run directory stays small.
+            (out / PLAN_START_TABLE).unlink(missing_ok=True)
             from road_policy_node.curves import memory_growth
 
             for process in memory_growth(out / "memory.csv", since_pid_of=os.getpid()):
@@ -367,10 +433,12 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
         "timesteps": int(model.num_timesteps), "judge_backend": backend, "judge_fallbacks": fallbacks,
         "command": command, "duration": config.duration, "ego_origin": config.ego_origin,
         "responsibility_weight": config.responsibility_weight, "turn_signals": config.turn_signals,
+        "action": config.action, "max_hold": config.max_hold,
     })
     atomic.write_json(out / "manifest.json", {"policy": policy_path.name, "sha256": digest, "command": command,
                                                "config": asdict(config),
                                                "timesteps": int(model.num_timesteps), "judge_backend": backend,
-                                               "judge_fallbacks": fallbacks})
+                                               "judge_fallbacks": fallbacks,
+                                               **({"plan_start": plan_start} if plan_start else {})})
     lock.close()
     return policy_path

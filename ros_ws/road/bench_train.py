@@ -2,7 +2,7 @@
 
 The limit is ``road policy train``'s learner (SB3's PPO with ROAD's rollout,
 ``road_policy_node.per_simulator_ppo``) on the same driving environment in one process without the
-graph: a :class:`SessionDriveEnv` (the simulator session, the reward of ``road_policy_node.reward``, the rule
+graph: a :class:`road_policy_node.session_env.SessionDriveEnv` (the simulator session, the reward of ``road_policy_node.reward``, the rule
 judge's liability at a crash, all in this process). The graph runs are what ``road policy train``
 builds, minus its checkpoints and logs: simulator nodes in their own processes, the in-process
 judges and the graph's vector environment, with 1 and with 2 simulators. All runs use the same
@@ -23,61 +23,11 @@ import sys
 import time
 from contextlib import ExitStack
 
-import gymnasium as gym
-import numpy as np
-
 from msgs_json.vocabulary import SCENARIOS
 from road_runtime.processes import resident_mb
 
 GRAPH_GOAL = 0.8
 TWO_SIMS_GOAL = 1.6
-
-
-class SessionDriveEnv(gym.Env):
-    """The graph's driving environment (``GraphDriveEnv``) with no graph: the session in this
-    process, impact frames only, the rule judge deciding crashes here."""
-
-    metadata = {"render_modes": []}
-
-    def __init__(self, scenario: str, core: str, seed: int, reward_mode: str = "road"):
-        from kg.judge import in_memory_judge
-        from road_policy_node.graph_env import scenario_spaces
-        from road_policy_node.reward import RewardConfig
-        from road_sim_node.session import SimConfig, SimSession
-
-        super().__init__()
-        self.observation_space, self.action_space = scenario_spaces(scenario)
-        self.session = SimSession(SimConfig(scenario=scenario, core=core, seed=seed, frame_every=0, run_id="limit"))
-        self.reward = RewardConfig(mode=reward_mode)
-        self.judge = in_memory_judge()
-        self.episode = -1
-
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        from road_policy_node.graph_env import flat_observation
-
-        super().reset(seed=seed)
-        self.episode += 1
-        result = self.session.reset(self.episode, frame=False)
-        return flat_observation(result.observation), {}
-
-    def step(self, action):
-        from road_policy_node.graph_env import flat_observation
-        from road_policy_node.reward import reward_terms
-
-        result = self.session.step(int(action), frame=False)
-        observation = result.observation
-        ratio = None
-        if observation["outcome"] == "crash" and self.reward.mode == "road":
-            ratio = 1.0
-            if result.collision is not None:
-                collision = {"schema": "road/collision", "version": 1, **result.collision}
-                try:
-                    ratio = self.judge.judge(collision).verdict_fields()["liability_ratio"]
-                except Exception:  # noqa: BLE001 - undetermined: the graph's fallback is the baseline penalty
-                    ratio = 1.0
-        terms = reward_terms(observation["reward_terms"], observation["outcome"], ratio, self.reward)
-        return (flat_observation(observation), float(terms["total"]), bool(observation["terminated"]),
-                bool(observation["truncated"]), {"outcome": observation["outcome"]})
 
 
 def _ppo(env, config, numpy_forward: bool = True):
@@ -132,14 +82,18 @@ def measure(scenario_config: dict, rounds: int) -> tuple[dict, dict]:
     {process: resident MB} at the end."""
     from road.training_graph import SimulatorProcesses, build_graph_env
     from road_policy_node.per_simulator_ppo import InProcessSimulators
+    from road_policy_node.reward import RewardConfig
+    from road_policy_node.session_env import SessionDriveEnv
     from road_policy_node.train import TrainConfig
+    from road_sim_node.session import SimConfig
 
     runs, pids = [], {}
     with ExitStack() as stack:
         limit_config = TrainConfig(sims=1, **scenario_config)
         # The same learner as the graph's (PerSimulatorPPO's rollout and numpy forward pass).
-        env = InProcessSimulators([lambda: SessionDriveEnv(limit_config.scenario, limit_config.core, limit_config.seed,
-                                                           limit_config.reward)])
+        limit_sim = SimConfig(scenario=limit_config.scenario, core=limit_config.core, seed=limit_config.seed,
+                              frame_every=0, run_id="limit")
+        env = InProcessSimulators([lambda: SessionDriveEnv(limit_sim, RewardConfig(mode=limit_config.reward))])
         stack.callback(env.close)
         runs.append(Run("limit", _ppo(env, limit_config), limit_config))
         for name, sims in (("graph 1", 1), ("graph 2", 2), ("graph 1, torch forward", 1)):

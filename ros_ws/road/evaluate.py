@@ -68,10 +68,8 @@ class _Actor:
     """A saved policy or a scripted driver behind one act(observation payload) call."""
 
     def __init__(self, policy: str, seed: int):
-        from road_policy_node.graph_env import flat_observation
         from road_policy_node.policy_io import load_policy
 
-        self.flat = flat_observation
         if policy.startswith("scripted:"):
             behaviour = policy.split(":", 1)[1]
             if behaviour not in DRIVERS:
@@ -81,14 +79,18 @@ class _Actor:
         else:
             self.scripted = None
             self.loaded = load_policy(policy)
+            self.drivers = {}
+            """One per simulator: a plan policy's driver follows one stream of episodes."""
 
     def scenario(self) -> str | None:
         return self.loaded.metadata["scenario"] if self.loaded else None
 
-    def act(self, observation: dict) -> int:
+    def act(self, observation: dict, simulator: int = 0) -> int:
         if self.scripted:
             return self.scripted.act(observation)
-        return self.loaded.act(self.flat(observation))
+        if simulator not in self.drivers:
+            self.drivers[simulator] = self.loaded.driver()
+        return self.drivers[simulator](observation)
 
 
 def evaluate(policy: str, scenario: str, episodes: int, seed: int = 1000, sims: int = 2, backend: str = "auto",
@@ -128,7 +130,7 @@ def evaluate(policy: str, scenario: str, episodes: int, seed: int = 1000, sims: 
         done_per_sim = [0] * sims
         bar = Progress(total=episodes, desc=f"evaluate {scenario}", unit="episode", enabled=progress)
         while sum(done_per_sim) < episodes:
-            actions = [actor.act(link.observation) for link in env.links]
+            actions = [actor.act(link.observation, index) for index, link in enumerate(env.links)]
             _, _, dones, infos = env.step(actions)
             for index, (done, info) in enumerate(zip(dones, infos)):
                 if done and done_per_sim[index] < quota[index]:

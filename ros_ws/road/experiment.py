@@ -120,6 +120,12 @@ class ExperimentConfig:
     """lambda of ROAD's crash penalty (TrainConfig.responsibility_weight; the paper's is 1)."""
     turn_signals: bool = False
     """Observe every vehicle's destination direction (TrainConfig.turn_signals)."""
+    action: str = "step"
+    """step | plan (TrainConfig.action; with plan, steps count plans, one per episode)."""
+    max_hold: int = 3
+    """plan: the longest hold (TrainConfig.max_hold)."""
+    plan_start_seeds: int = 0
+    """plan: the supervised start's replayed pool seeds (TrainConfig.plan_start_seeds)."""
     ego_origin: str = "south"
     """Intersection: the ego's arm in training and evaluation, or random per episode (an ablation:
     from the major road the ego has the right of way, so more of its crashes are another's fault)."""
@@ -141,6 +147,9 @@ class ExperimentConfig:
             (self.seed_pool >= 0 and self.seed_pool_start >= 0 and self.eval_seed >= 0, "seed_pool", "seeds >= 0"),
             duration_check(self),
             ego_origin_check(self),
+            (self.action in ("step", "plan"), "action", "step or plan"), (1 <= self.max_hold <= 10, "max_hold", "in [1, 10]"),
+            (self.plan_start_seeds == 0 or (self.action == "plan" and self.plan_start_seeds <= (self.seed_pool or 100_000)),
+             "plan_start_seeds", "0, or with action plan at most the seed pool"),
         ]
         check_fields(self, checks)
 
@@ -159,6 +168,9 @@ def _train_command(config: ExperimentConfig, reward: str, seed: int, steps: int,
             # lambda only where it acts: a baseline run stays the same run whatever the experiment's lambda
             *(["--lambda", str(config.responsibility_weight)] if reward == "road" else []),
             *(["--turn-signals"] if config.turn_signals else []), *(["--shared-extractor"] if config.share_extractor else []),
+            # Only where it is not the default: a step run's command (and run) stays what it was.
+            *(["--action", "plan", "--max-hold", str(config.max_hold), "--plan-start-seeds", str(config.plan_start_seeds)]
+              if config.action == "plan" else []),
             "--kg-uri", _kg_uri(config)]
 
 
@@ -358,7 +370,9 @@ def write_table(config: ExperimentConfig, out: Path, records: dict) -> Path:
                   else "fresh simulator seeds in training and evaluation")
     settings = "".join([f", lambda {config.responsibility_weight:g}" if config.responsibility_weight != 1.0 else "",
                         f", ego from {config.ego_origin}" if config.ego_origin != "south" else "",
-                        ", turn signals observed" if config.turn_signals else ""])
+                        ", turn signals observed" if config.turn_signals else "",
+                        (f", plan action (hold 0-{config.max_hold}, supervised start on {config.plan_start_seeds} "
+                         f"replayed seeds; steps count plans)" if config.action == "plan" else "")])
     lines = [f"# {config.scenario}: ROAD vs baseline ({config.seeds} seed(s) per reward, {config.episodes} evaluation "
              f"episodes each, {seeds_used}{settings})",
              "", "Mean and 95% interval over seeds. CR/TO/SU/OR over episodes; PR/SH/SE over crashes, as judged by the "

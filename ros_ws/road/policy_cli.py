@@ -15,6 +15,12 @@ EGO_ORIGIN_HELP = ("intersection: the arm the ego starts on, or random per episo
                    "the minor road; from west or east the ego has the right of way)")
 TURN_SIGNALS_HELP = ("observe every vehicle's destination direction (cos_d, sin_d): the ego's route and the others' "
                      "turn signals; the policy records it and is evaluated with it")
+ACTION_HELP = ("step: one of the map's actions at every decision (default); plan: 'hold SLOWER for k decisions, then "
+               "FASTER', k chosen from the episode's first observation. With plan, --total-steps, --n-steps and "
+               "--checkpoint-every count plans, one per episode")
+PLAN_START_HELP = ("--action plan: before PPO, replay every plan on the pool's first N seeds in this process and fit "
+                   "the policy to the plans that arrive (where none does, to the best return under --reward) "
+                   "(default 0: PPO from scratch; 2000 as the probe that beat always FASTER)")
 LAMBDA_HELP = ("lambda of ROAD's crash penalty lambda * P_baseline * liability ratio (default 1; the baseline reward "
                "ignores it): above 1 a crash the ego is to blame for costs ROAD more than the baseline's penalty")
 
@@ -54,6 +60,10 @@ def _train_args(parser) -> None:
     parser.add_argument("--duration", type=float, default=defaults.duration, help=DURATION_HELP)
     parser.add_argument("--ego-origin", choices=EGO_ORIGINS, default=defaults.ego_origin, help=EGO_ORIGIN_HELP)
     parser.add_argument("--turn-signals", action="store_true", help=TURN_SIGNALS_HELP)
+    parser.add_argument("--action", choices=["step", "plan"], default=defaults.action, help=ACTION_HELP)
+    parser.add_argument("--max-hold", type=int, default=defaults.max_hold,
+                        help=f"--action plan: the longest hold, plans k = 0..MAX_HOLD (default {defaults.max_hold})")
+    parser.add_argument("--plan-start-seeds", type=int, default=defaults.plan_start_seeds, help=PLAN_START_HELP)
     parser.add_argument("--kg-uri", default=defaults.kg_uri,
                         help="rule backend's KG: '' embedded FalkorDB (default), bolt://..., or memory")
     parser.add_argument("--out", type=Path, required=True, help="run directory (re-use it to resume)")
@@ -261,6 +271,10 @@ def register(subparsers) -> None:
     experiment.add_argument("--ego-origin", choices=EGO_ORIGINS, default=paper.ego_origin,
                             help=EGO_ORIGIN_HELP + " in training and evaluation; an ablation: the paper's ego is on the minor road")
     experiment.add_argument("--turn-signals", action="store_true", help=TURN_SIGNALS_HELP + " (an ablation)")
+    experiment.add_argument("--action", choices=["step", "plan"], default=paper.action,
+                            help=ACTION_HELP + "; --steps, --max-steps and --step-increment too")
+    experiment.add_argument("--max-hold", type=int, default=paper.max_hold, help="--action plan: the longest hold")
+    experiment.add_argument("--plan-start-seeds", type=int, default=paper.plan_start_seeds, help=PLAN_START_HELP)
     experiment.add_argument("--eval-seed", type=int, default=paper.eval_seed, help="base seed of the evaluation episodes")
     experiment.add_argument("--validation-seed", type=int, default=paper.validation_seed,
                             help="base seed of the validation episodes that choose the shipped seed")

@@ -21,7 +21,7 @@ def test_every_scenario_and_reward_has_a_shipped_policy_with_a_manifest():
 
 @pytest.mark.parametrize(("scenario", "reward"), SHIPPED, ids=[f"{s}-{r}" for s, r in SHIPPED])
 def test_a_shipped_policy_matches_its_manifest_and_acts_on_its_scenario(scenario, reward):
-    from road_policy_node.graph_env import flat_observation, scenario_spaces
+    from road_policy_node.graph_env import scenario_spaces
     from road_policy_node.policy_io import load_policy
     from road_sim_node.session import SimConfig, SimSession
 
@@ -36,7 +36,9 @@ def test_a_shipped_policy_matches_its_manifest_and_acts_on_its_scenario(scenario
     policy = load_policy(path)
     assert policy.metadata["scenario"] == scenario and policy.metadata["reward"] == reward
     assert policy.metadata["timesteps"] == training["timesteps"]
-    observation = SimSession(SimConfig(scenario=scenario, seed=11)).reset(0).observation
-    action = policy.act(flat_observation(observation))
+    # The policy's own observation (turn signals or not); a plan policy's driver turns its plan into the map's action.
+    turn_signals = bool(policy.metadata.get("turn_signals", False))
+    observation = SimSession(SimConfig(scenario=scenario, seed=11, turn_signals=turn_signals)).reset(0).observation
+    action = policy.driver()(observation)
     assert 0 <= action < scenario_spaces(scenario)[1].n
-    assert policy.act(flat_observation(observation)) == action  # deterministic, as evaluated
+    assert policy.driver()(observation) == action  # deterministic, as evaluated

@@ -139,6 +139,17 @@ def draw_strip(frames: list[np.ndarray], collision: dict, verdict: dict | None, 
     return atomic.write_image(path, image)
 
 
+def sim_settings_of(policy: Path) -> list[str]:
+    """``road_sim.NAME=VALUE`` overrides that give the simulator the observation and episodes the
+    policy was trained on (a policy trained with turn signals stops on a table without them)."""
+    from road_policy_node.policy_io import load_policy
+
+    metadata = load_policy(policy).metadata
+    settings = {"turn_signals": bool(metadata.get("turn_signals", False)),
+                "ego_origin": str(metadata.get("ego_origin", "south")), "duration": float(metadata.get("duration", 0.0))}
+    return [f"road_sim.{name}={json.dumps(value)}" for name, value in settings.items()]
+
+
 def demo_specs(scenario: str, args) -> tuple[list, str]:
     """The demo graph: the shipped policy (or a scripted driver) and the ViT judge (or the rules)."""
     policy = package_path("road_policy_node", "models", f"policy_{scenario}_road.pt")
@@ -159,6 +170,7 @@ def demo_specs(scenario: str, args) -> tuple[list, str]:
     overrides = [f"road_sim.seed={args.seed}", f"road_judge.scenarios=[{scenario}]",
                  f"road_judge.backend={judge['parameters']['backend']}", f"road_judge.explain_with_rules={str(vit).lower()}",
                  f"road_judge.kg_uri={json.dumps(args.kg_uri)}"]  # JSON is YAML: any text stays a string
+    overrides += sim_settings_of(policy)
     arguments = {"scenario": scenario, "episodes": str(args.episodes)}  # the policy file follows the scenario
     return load_graph(DEMO_GRAPH, overrides, arguments), f"policy {policy.name}"
 

@@ -83,8 +83,8 @@ class PlanVecEnv(VecEnv):
     acts_per_simulator = True
 
     def __init__(self, inner, max_hold: int, gamma: float, action_names):
-        super().__init__(inner.num_envs, inner.observation_space, plan_space(max_hold))
         self.inner, self.gamma, self.action_names = inner, gamma, list(action_names)
+        super().__init__(inner.num_envs, inner.observation_space, plan_space(max_hold))  # reads get_attr: inner first
         self._playing: dict[int, _Play] = {}
         self._finished: dict[int, tuple] = {}
         self._holds = None

@@ -19,6 +19,7 @@ policy node).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -196,6 +197,8 @@ class PlanOutcomes:
     """seeds x plans: arrival | crash | timeout | off_road | off_route."""
     liability: list[list[str | None]] = field(default_factory=list)
     """seeds x plans: the rules' class of the ego's crash (None: no crash, or undecided)."""
+    settings: dict = field(default_factory=dict)
+    """What the returns depend on (reward, lambda, gamma, map settings), as the replay's caller names it."""
 
     @property
     def arrivals(self) -> np.ndarray:
@@ -217,14 +220,17 @@ def save_outcomes(outcomes: PlanOutcomes, path) -> None:
     buffer = io.BytesIO()
     np.savez(buffer, seeds=np.asarray(outcomes.seeds, np.int64), observations=outcomes.observations,
              returns=outcomes.returns, outcomes=np.asarray(outcomes.outcomes, dtype=str),
-             liability=np.asarray([[c or "" for c in row] for row in outcomes.liability], dtype=str))
+             liability=np.asarray([[c or "" for c in row] for row in outcomes.liability], dtype=str),
+             settings=np.asarray(json.dumps(outcomes.settings, sort_keys=True)))
     atomic.write_bytes(path, buffer.getvalue())
 
 
 def load_outcomes(path) -> PlanOutcomes:
     with np.load(path, allow_pickle=False) as saved:
+        settings = json.loads(str(saved["settings"])) if "settings" in saved.files else {}
         return PlanOutcomes([int(s) for s in saved["seeds"]], saved["observations"], saved["returns"],
-                            saved["outcomes"].tolist(), [[c or None for c in row] for row in saved["liability"].tolist()])
+                            saved["outcomes"].tolist(), [[c or None for c in row] for row in saved["liability"].tolist()],
+                            settings)
 
 
 def play_plan(env, seed: int, hold: int, gamma: float) -> tuple[np.ndarray, float, str, str | None]:

@@ -316,14 +316,19 @@ def plan_start_outcomes(config: TrainConfig, out: Path, progress: bool = True):
 
     path = out / PLAN_START_TABLE
     seeds = list(range(config.seed_pool_start, config.seed_pool_start + config.plan_start_seeds))
+    # What the returns depend on: a table replayed for other settings is replayed again, not reused
+    # (without a checkpoint a run directory may be started again with another configuration).
+    settings = {name: getattr(config, name) for name in ("scenario", "reward", "responsibility_weight", "gamma", "max_hold",
+                                                         "density", "duration", "ego_origin", "turn_signals")}
     if path.exists():
         outcomes = load_outcomes(path)
-        if outcomes.seeds == seeds and outcomes.returns.shape[1] == config.max_hold + 1:
+        if outcomes.seeds == seeds and outcomes.settings == settings:
             return outcomes
     sim = SimConfig(scenario=config.scenario, core=config.core, density=config.density, duration=config.duration,
                     ego_origin=config.ego_origin, turn_signals=config.turn_signals, frame_every=0,
                     run_id=f"plan_start.seed{config.seed}")
     outcomes = replay_plans(SessionDriveEnv(sim, config.reward_config()), seeds, config.max_hold, config.gamma, progress)
+    outcomes.settings = settings
     save_outcomes(outcomes, path)
     return outcomes
 
@@ -383,6 +388,10 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
         start = checkpoint_timesteps(checkpoint_path)
         first_episodes = _truncate_episode_log(out / "episodes.csv", start, config.sims)
         print(f"[road policy train] resuming {out} from step {start}", file=sys.stderr)
+    elif (out / "episodes.csv").exists():
+        # An attempt stopped before its first checkpoint: its episodes are not this run's (which
+        # starts again from step 0), and kept they would be counted twice in curves and convergence.
+        _truncate_episode_log(out / "episodes.csv", 0, config.sims)
     start_outcomes = plan_start_outcomes(config, out) if config.plan_start_seeds and not resuming else None
     plan_start = json.loads((out / "plan_start.json").read_text()) if (out / "plan_start.json").exists() else None
     with ExitStack() as stack:

@@ -72,9 +72,11 @@ def test_replayed_outcomes_round_trip_and_the_start_fits_them(tmp_path):
     crashed = [(o, c) for row_o, row_c in zip(outcomes.outcomes, outcomes.liability) for o, c in zip(row_o, row_c)]
     assert all((c is not None) <= (o == "crash") for o, c in crashed)
     assert any(o == "arrival" for o, _ in crashed) and any(o == "crash" for o, _ in crashed)
+    outcomes.settings = {"reward": "road", "gamma": 0.99}
     save_outcomes(outcomes, tmp_path / "table.npz")
     again = load_outcomes(tmp_path / "table.npz")
     assert again.seeds == outcomes.seeds and again.outcomes == outcomes.outcomes and again.liability == outcomes.liability
+    assert again.settings == outcomes.settings
     np.testing.assert_array_equal(again.returns, outcomes.returns)
 
     from stable_baselines3 import PPO
@@ -141,3 +143,17 @@ def test_plan_settings_out_of_range_are_refused_naming_the_field(change, field):
 
     with pytest.raises(ValueError, match=field):
         TrainConfig(**change).validate()
+
+
+def test_the_replay_table_is_reused_only_for_the_settings_it_was_replayed_for(tmp_path):
+    from road_policy_node.train import PLAN_START_TABLE, TrainConfig, plan_start_outcomes
+
+    config = TrainConfig(scenario="intersection", action="plan", plan_start_seeds=3, seed_pool=10, core="vector")
+    first = plan_start_outcomes(config, tmp_path, progress=False)
+    written = (tmp_path / PLAN_START_TABLE).stat().st_mtime_ns
+    assert plan_start_outcomes(config, tmp_path, progress=False).settings == first.settings
+    assert (tmp_path / PLAN_START_TABLE).stat().st_mtime_ns == written  # reused, not replayed
+    config.reward = "baseline"
+    again = plan_start_outcomes(config, tmp_path, progress=False)
+    assert again.settings["reward"] == "baseline" and first.settings["reward"] == "road"
+    assert again.seeds == first.seeds == [5, 6, 7]

@@ -105,6 +105,21 @@ def test_training_resumes_from_its_checkpoint_without_duplicating_episodes(tmp_p
         train(TrainConfig(**{**config.__dict__, "reward": "baseline"}), out, open_graph_env)
 
 
+def test_a_run_started_again_before_its_first_checkpoint_logs_only_its_own_episodes(tmp_path):
+    config = TrainConfig(scenario="roundabout", total_steps=64, n_steps=64, batch_size=32, n_epochs=1, sims=1,
+                         checkpoint_every=64, net_arch=[16], backend="rules", kg_uri="memory", core="vector")
+    out = tmp_path / "run"
+    out.mkdir()
+    # What an attempt killed before its first checkpoint leaves: episodes, and no checkpoint.
+    (out / "episodes.csv").write_text("timesteps,env,episode,steps,outcome,return,liability_class,verdict_source\n"
+                                      "7,0,0,7,crash,-20.0,primary,judge\n")
+    train(config, out, open_graph_env)
+    with (out / "episodes.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    keys = [(r["env"], r["episode"]) for r in rows]
+    assert rows and len(keys) == len(set(keys)), "the stopped attempt's episode is still in the log"
+
+
 def test_welch_test_matches_the_t_distribution():
     from road.experiment import _regularized_beta, welch_test
 

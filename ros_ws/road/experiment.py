@@ -397,11 +397,12 @@ def write_table(config: ExperimentConfig, out: Path, records: dict) -> Path:
                         + [row["steps"], row["converged"], row["judged_crashes"]])
     writer.writerow(["welch_p", ""] + [x for c in COLUMNS for x in (f"{tests[c][2]:.4f}", "")] + ["", "", ""])
     atomic.write_bytes(out / "table.csv", text.getvalue().encode())
-    plot_convergence(config.scenario, out, config.seeds)
+    plot_convergence(config.scenario, out, config.seeds,
+                     steps_are="training plans (one per episode)" if config.action == "plan" else "training steps")
     return table
 
 
-def plot_convergence(scenario: str, out: Path, seeds: int, window: int = 50) -> Path:
+def plot_convergence(scenario: str, out: Path, seeds: int, window: int = 50, steps_are: str = "training steps") -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -424,7 +425,7 @@ def plot_convergence(scenario: str, out: Path, seeds: int, window: int = 50) -> 
             axis.plot(curve.steps, curve.success, color=colour, alpha=0.25, linewidth=0.8)
         if curves:
             axis.plot(grid, np.mean(curves, axis=0), color=colour, linewidth=2, label=f"{'ours (ROAD)' if reward == 'road' else 'baseline'} (mean of {len(curves)})")
-    axis.set_xlabel("training steps")
+    axis.set_xlabel(steps_are)
     axis.set_ylabel(f"success rate (rolling {window} episodes)")
     axis.set_title(f"{scenario}: convergence")
     axis.grid(alpha=0.3)

@@ -88,7 +88,6 @@ class PlanVecEnv(VecEnv):
         super().__init__(inner.num_envs, inner.observation_space, plan_space(max_hold))  # reads get_attr: inner first
         self._playing: dict[int, _Play] = {}
         self._finished: dict[int, tuple] = {}
-        self._holds = None
 
     @property
     def links(self):
@@ -146,9 +145,8 @@ class PlanVecEnv(VecEnv):
 
     # --- SB3's batched calls (PerSimulatorPPO uses the ones above) ---
     def step_async(self, actions) -> None:
-        self._holds = [int(a) for a in actions]
-        for index, hold in enumerate(self._holds):
-            self.send_step_to(index, hold)
+        for index, hold in enumerate(actions):
+            self.send_step_to(index, int(hold))
 
     def step_wait(self):
         pending, answers = set(range(self.num_envs)), {}

@@ -39,12 +39,13 @@ def plan_actions(max_hold: int) -> list[tuple[str, int]]:
 
 def run_plan(session, seed: int, hold: str, decisions: int) -> str:
     """Outcome of holding ``hold`` for ``decisions`` decisions, then FASTER, on ``seed``."""
+    from road_policy_node.plans import plan_action
+
     result = session.reset(0, seed=seed)
     names = result.observation["action_names"]
-    hold_index, faster = names.index(hold), names.index("FASTER")
     step = 0
     while result.episode_end is None:
-        result = session.step(hold_index if step < decisions else faster)
+        result = session.step(plan_action(decisions, step, names, hold_action=hold))
         step += 1
     return result.episode_end["outcome"]
 

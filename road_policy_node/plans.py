@@ -36,9 +36,10 @@ def plan_space(max_hold: int) -> spaces.Discrete:
     return spaces.Discrete(max_hold + 1)
 
 
-def plan_action(hold: int, decision: int, action_names) -> int:
-    """The map's action at ``decision`` (0-based) of the plan that holds for ``hold`` decisions."""
-    return list(action_names).index(HOLD if decision < hold else GO)
+def plan_action(hold: int, decision: int, action_names, hold_action: str = HOLD) -> int:
+    """The map's action at ``decision`` (0-based) of the plan that holds ``hold_action`` (SLOWER; the
+    hindsight reference also tries IDLE) for ``hold`` decisions, then goes FASTER."""
+    return list(action_names).index(hold_action if decision < hold else GO)
 
 
 class PlanDriver:
@@ -48,18 +49,18 @@ class PlanDriver:
     mid-way chooses at the first decision it sees."""
 
     def __init__(self, choose):
-        self.choose = choose
+        from road_policy_node.graph_env import flat_observation  # not at import: plans stays free of the graph's imports
+
+        self.choose, self.flat = choose, flat_observation
         self.episode = None
         self.hold = 0
         self.first_step = 0
 
     def act(self, observation: dict) -> int:
-        from road_policy_node.graph_env import flat_observation
-
         step = observation["step"]
         if step == 0 or observation["episode"] != self.episode or step < self.first_step:
             self.episode, self.first_step = observation["episode"], observation["step"]
-            self.hold = int(self.choose(flat_observation(observation)))
+            self.hold = int(self.choose(self.flat(observation)))
         return plan_action(self.hold, step - self.first_step, observation["action_names"])
 
 

@@ -135,6 +135,7 @@ class ExperimentConfig:
     """Base seed of the validation episodes that pick the shipped seed (apart from the evaluation's)."""
 
     def validate(self) -> None:
+        from road_policy_node.plans import ACTIONS
         from road_sim_node.session import check_fields, duration_check, ego_origin_check
 
         checks = [
@@ -147,7 +148,7 @@ class ExperimentConfig:
             (self.seed_pool >= 0 and self.seed_pool_start >= 0 and self.eval_seed >= 0, "seed_pool", "seeds >= 0"),
             duration_check(self),
             ego_origin_check(self),
-            (self.action in ("step", "plan"), "action", "step or plan"), (1 <= self.max_hold <= 10, "max_hold", "in [1, 10]"),
+            (self.action in ACTIONS, "action", f"one of {ACTIONS}"), (1 <= self.max_hold <= 10, "max_hold", "in [1, 10]"),
             (self.plan_start_seeds == 0 or (self.action == "plan" and self.plan_start_seeds <= (self.seed_pool or 100_000)),
              "plan_start_seeds", "0, or with action plan at most the seed pool"),
         ]

@@ -24,6 +24,7 @@ import functools
 import importlib.resources
 import json
 import math
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -173,6 +174,12 @@ def _reject_non_finite(value: str) -> float:
     raise ValueError(f"non-finite number {value} is not valid JSON")
 
 
+_MAYBE_BEYOND_A_DOUBLE = re.compile(r"[eE]\+?\d{3}|\d{309}")
+"""Text in which a number literal could exceed a double (``1e400``, or 309 digits before any point):
+only then does each float go through :func:`_finite_float` (a Python call per number; the
+observations carry over a hundred), elsewhere json's own C parser reads them."""
+
+
 def _finite_float(text: str) -> float:
     value = float(text)
     if math.isinf(value):  # 1e400 is valid JSON text, but no number ROAD can compute with
@@ -180,9 +187,15 @@ def _finite_float(text: str) -> float:
     return value
 
 
+def stamped(schema_id: str, payload: dict) -> dict:
+    """``payload`` as a ``schema_id`` message: its schema id and version first. A batch's items
+    (road/action_batch, road/observation_batch) are whole messages of this form."""
+    return {"schema": schema_id, "version": SCHEMA_VERSION, **payload}
+
+
 def encode(schema_id: str, payload: dict) -> str:
     """Stamp ``payload`` with its schema id and version, validate it, and serialise it."""
-    message = {"schema": schema_id, "version": SCHEMA_VERSION, **payload}
+    message = stamped(schema_id, payload)
     try:
         text = json.dumps(message, allow_nan=False, separators=(",", ":"))
     except ValueError as exc:  # json refuses NaN and infinity with allow_nan=False
@@ -246,7 +259,8 @@ def decode(text: Any, schema_id: str, max_bytes: int = 0) -> dict:
         if size > max_bytes:
             raise MessageError(schema_id, "$", f"payload of {size} bytes is over the topic's limit of {max_bytes}")
     try:
-        payload = json.loads(text, parse_constant=_reject_non_finite, parse_float=_finite_float)
+        payload = json.loads(text, parse_constant=_reject_non_finite,
+                             parse_float=_finite_float if _MAYBE_BEYOND_A_DOUBLE.search(text) else float)
     except RecursionError:
         raise MessageError(schema_id, "$", f"nested deeper than {MAX_DEPTH} levels") from None
     except (ValueError, TypeError) as exc:

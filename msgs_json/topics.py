@@ -30,8 +30,13 @@ class Topic:
 
 KIB = 1024
 ACTION = Topic("road/policy/action", "std_msgs/msg/String", "road/action", True, 10, 4 * KIB)
+ACTION_BATCH = Topic("road/policy/action_batch", "std_msgs/msg/String", "road/action_batch", True, 10, 64 * KIB)
+"""Commands to several of a simulator's environments in one message (the learner's transport)."""
 BEV = Topic("road/sim/bev", "sensor_msgs/msg/Image", None, True, 4)
 OBSERVATION = Topic("road/sim/observation", "std_msgs/msg/String", "road/observation", True, 10, 64 * KIB)
+OBSERVATION_BATCH = Topic("road/sim/observation_batch", "std_msgs/msg/String", "road/observation_batch", True, 10,
+                          512 * KIB)
+"""The answer to an action batch: one observation per command applied."""
 COLLISION = Topic("road/sim/collision", "std_msgs/msg/String", "road/collision", True, 50, 256 * KIB)
 EPISODE = Topic("road/sim/episode", "std_msgs/msg/String", "road/episode", True, 50, 16 * KIB)
 LIABILITY = Topic("road/judge/liability", "std_msgs/msg/Float32", None, True, 50)
@@ -44,7 +49,7 @@ CLOCK = Topic("/clock", "rosgraph_msgs/msg/Clock", None, True, 10)
 """Simulated time, published by the simulator; nodes started with use_sim_time=true follow it.
 Absolute, as ROS's time source expects."""
 
-ALL = (ACTION, BEV, OBSERVATION, COLLISION, EPISODE, LIABILITY, VERDICT, DIAGNOSTICS, CLOCK)
+ALL = (ACTION, ACTION_BATCH, BEV, OBSERVATION, OBSERVATION_BATCH, COLLISION, EPISODE, LIABILITY, VERDICT, DIAGNOSTICS, CLOCK)
 
 
 def topic_named(name: str, among=ALL) -> Topic | None:

@@ -75,13 +75,16 @@ class SimulatorDied(RuntimeError):
 
 
 class SimLink:
-    """One simulator namespace for the learner: the lock-step client there, the collision events
-    (for the rule fallback) and the reward of each step."""
+    """One simulator namespace for the learner: the lock-step client there (batched: commands to
+    the simulator's ``envs`` environments go out together at :meth:`flush`), the collision events
+    (for the rule fallback) and the reward of each step. Methods take the environment (``env``,
+    default 0)."""
 
     render_mode = None  # SB3's VecEnv asks every sub-environment; frames go to the judge, not to a screen
 
     def __init__(self, context, namespace: str, reward: RewardConfig, verdict_timeout_s: float, fallback: str,
-                 rule_judge=None, name: str = "road_policy", judge: str = "road_judge", features: tuple | None = None):
+                 rule_judge=None, name: str = "road_policy", judge: str = "road_judge", features: tuple | None = None,
+                 envs: int = 1):
         import rclpy
 
         if fallback not in FALLBACKS:
@@ -95,14 +98,15 @@ class SimLink:
         self.gate = MessageGate(self.node)
         # Verdicts count only from the judge of this namespace; any other node's are rejected and counted.
         self.judge_node = expected_node(self.node, judge, "judge")
-        self.client = LockStepClient(self.node, self.gate, verdict_timeout_s, judge_node=self.judge_node)
+        self.client = LockStepClient(self.node, self.gate, verdict_timeout_s, judge_node=self.judge_node, envs=envs)
+        self.envs = envs
         self.gate.subscribe(topics.COLLISION, self._on_collision)
         self.collisions: dict[str, dict] = {}
         self.fallbacks = 0
         self.resets_resent = 0
-        self._first_reset: tuple[float, int | None] | None = None
-        """(when it was sent, its seed) of the first reset while no observation has come yet."""
-        self._answered_once = False
+        self._first_resets: dict[int, tuple[float, int | None]] = {}
+        """env -> (when it was sent, its seed) of its first reset while no observation has come yet."""
+        self._answered_once: set[int] = set()
         self.features = tuple(features) if features is not None else None
         """The table's columns the learner was built for; a simulator publishing others is an error."""
 
@@ -111,21 +115,37 @@ class SimLink:
 
     @property
     def observation(self) -> dict | None:
-        """The observation that answers the last command (None until it arrives)."""
+        """Environment 0's observation that answers its last command (None until it arrives)."""
         return self.client.observation
+
+    def observation_of(self, env: int) -> dict | None:
+        return self.client.states[env].observation
 
     # --- commands ------------------------------------------------------------------------
     def connected(self) -> bool:
         return self.client.connected()
 
-    def send_reset(self, seed: int | None = None) -> None:
-        self.collisions.clear()
-        if not self._answered_once:
-            self._first_reset = (time.monotonic(), seed)
-        self.client.send_reset(self.client.episode + 1, seed)
+    def send_reset(self, seed: int | None = None, env: int = 0) -> None:
+        self._forget_collision(env)
+        if env not in self._answered_once:
+            self._first_resets[env] = (time.monotonic(), seed)
+        self.client.send_reset(self.client.states[env].episode + 1, seed, env)
+
+    def send_step(self, action: int, env: int = 0) -> None:
+        self._forget_collision(env)
+        self.client.send_step(action, env)
+
+    def flush(self) -> None:
+        """Send the commands given since the last flush, one message for all environments."""
+        self.client.flush()
+
+    def _forget_collision(self, env: int) -> None:
+        observation = self.client.states[env].observation
+        if observation is not None and observation["collision_id"]:
+            self.collisions.pop(observation["collision_id"], None)
 
     def resend_unanswered_first_reset(self) -> None:
-        """Send the first reset again if no answer came within FIRST_RESET_RESEND_S.
+        """Send a first reset again if no answer came within FIRST_RESET_RESEND_S.
 
         A subscriber to the actions is what the link waits for before its first reset. The
         simulator can then take the reset before its observation publisher has matched this
@@ -134,35 +154,33 @@ class SimLink:
         first reset, which this race would explain; not confirmed). The resend names the same
         episode and seed, so a simulator that took both resets answers the same first observation
         twice, and the second one is dropped as stale."""
-        if self._first_reset is None:
-            return
-        if self.observation is not None:
-            self._answered_once, self._first_reset = True, None
-            return
-        sent_at, seed = self._first_reset
-        if time.monotonic() - sent_at < FIRST_RESET_RESEND_S:
-            return
-        self.resets_resent += 1
-        self.node.get_logger().warning(f"the simulator in {self.namespace} did not answer the first reset within "
-                                       f"{FIRST_RESET_RESEND_S:.0f}s; sending it again (resent: {self.resets_resent})")
-        self._first_reset = (time.monotonic(), seed)
-        self.client.send_reset(self.client.episode, seed)
-
-    def send_step(self, action: int) -> None:
-        self.collisions.clear()
-        self.client.send_step(action)
+        resent = False
+        for env, (sent_at, seed) in list(self._first_resets.items()):
+            if self.observation_of(env) is not None:
+                self._answered_once.add(env)
+                del self._first_resets[env]
+            elif time.monotonic() - sent_at >= FIRST_RESET_RESEND_S:
+                self.resets_resent += 1
+                self.node.get_logger().warning(
+                    f"the simulator in {self.namespace} did not answer the first reset{f' of environment {env}' if self.envs > 1 else ''} "
+                    f"within {FIRST_RESET_RESEND_S:.0f}s; sending it again (resent: {self.resets_resent})")
+                self._first_resets[env] = (time.monotonic(), seed)
+                self.client.send_reset(self.client.states[env].episode, seed, env)
+                resent = True
+        if resent:
+            self.flush()
 
     # --- completion ----------------------------------------------------------------------
-    def ready(self) -> bool:
-        observation = self.observation
+    def ready(self, env: int = 0) -> bool:
+        observation = self.observation_of(env)
         if observation is None:
             return False
         if observation["outcome"] != "crash" or self.reward.mode == "baseline":
             return True
         return self.client.verdicts.settled(observation["collision_id"])
 
-    def result(self) -> tuple[np.ndarray, float, bool, bool, dict]:
-        observation = self.observation
+    def result(self, env: int = 0) -> tuple[np.ndarray, float, bool, bool, dict]:
+        observation = self.observation_of(env)
         if self.features is not None and tuple(observation["features"]) != self.features:
             raise ValueError(f"the simulator in {self.namespace} observes {observation['features']}, the learner expects "
                              f"{list(self.features)}: start both with the same turn_signals setting")
@@ -248,10 +266,12 @@ class _Graph:
             self.rclpy.try_shutdown(context=self.context)
 
 
-def _answered(link: SimLink) -> bool:
-    """Whether ``link``'s simulator has answered its last command; resends a lost first reset."""
+def _answered(link: SimLink, env: int = 0) -> bool:
+    """Whether ``link``'s environment ``env`` has answered its last command; sends what is queued
+    and resends a lost first reset."""
+    link.flush()
     link.resend_unanswered_first_reset()
-    return link.ready()
+    return link.ready(env)
 
 
 def _rule_judge_or_none(fallback: str):
@@ -290,7 +310,7 @@ class GraphDriveEnv(gym.Env):
 
     def step(self, action):
         self.link.send_step(int(action))
-        self.graph.spin_until(self.link.ready, self.step_timeout_s, f"step of {self.link.namespace}")
+        self.graph.spin_until(lambda: _answered(self.link), self.step_timeout_s, f"step of {self.link.namespace}")
         return self.link.result()
 
     def close(self) -> None:
@@ -298,48 +318,60 @@ class GraphDriveEnv(gym.Env):
 
 
 class GraphVecEnv(VecEnv):
-    """Several simulator namespaces feeding one learner; steps run side by side."""
+    """Several simulator namespaces feeding one learner; steps run side by side. Each simulator
+    steps ``envs_per_sim`` environments (its ``envs``): the vector env's environment ``i`` is
+    environment ``i % envs_per_sim`` of simulator ``i // envs_per_sim``, and the commands to one
+    simulator's environments go out as one batch."""
 
     def __init__(self, scenario: str, namespaces: list[str], reward: RewardConfig | None = None,
                  verdict_timeout_s: float = 2.0, fallback: str = "rules", step_timeout_s: float = 60.0,
                  context=None, extra_nodes=(), first_episodes: list[int] | None = None, health_check=None,
-                 turn_signals: bool = False):
+                 turn_signals: bool = False, envs_per_sim: int = 1):
         self.graph = _Graph(context, extra_nodes, health_check)
         rule_judge = _rule_judge_or_none(fallback)
         features = observation_layout(scenario, turn_signals)[1]
         self.links = [SimLink(self.graph.context, ns, reward or RewardConfig(), verdict_timeout_s, fallback, rule_judge,
-                              features=features)
+                              features=features, envs=envs_per_sim)
                       for ns in namespaces]
-        for link, first in zip(self.links, first_episodes or []):
-            link.client.episode = first - 1  # a resumed run continues the episode numbering (and seeds)
+        self.slots = [(link, env) for link in self.links for env in range(envs_per_sim)]
+        """(simulator link, its environment) of each of this vector env's environments."""
+        for (link, env), first in zip(self.slots, first_episodes or []):
+            link.client.states[env].episode = first - 1  # a resumed run continues the episode numbering (and seeds)
         for link in self.links:
             self.graph.add(link.node)
         observation_space, action_space = scenario_spaces(scenario, turn_signals)
-        super().__init__(len(namespaces), observation_space, action_space)  # reads get_attr: links first
+        super().__init__(len(self.slots), observation_space, action_space)  # reads get_attr: links first
         self.step_timeout_s = step_timeout_s
         self.graph.spin_until(lambda: all(link.connected() for link in self.links), step_timeout_s,
                               f"discovery of the simulators in {namespaces}")
         self._actions = None
 
-    def _wait(self, links, what: str) -> None:
-        self.graph.spin_until(lambda: all([_answered(link) for link in links]), self.step_timeout_s, what)
+    def _wait(self, indices, what: str) -> None:
+        slots = [self.slots[index] for index in indices]
+        self.graph.spin_until(lambda: all([_answered(link, env) for link, env in slots]), self.step_timeout_s, what)
+
+    def _flush(self) -> None:
+        for link in self.links:
+            link.flush()
 
     def reset(self):
-        for index, link in enumerate(self.links):
-            link.send_reset(self._seeds[index])
-        self._wait(self.links, "reset")
+        for index, (link, env) in enumerate(self.slots):
+            link.send_reset(self._seeds[index], env)
+        self._flush()
+        self._wait(range(self.num_envs), "reset")
         self._reset_seeds()
-        return np.stack([self.take_reset(index) for index in range(len(self.links))])
+        return np.stack([self.take_reset(index) for index in range(self.num_envs)])
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = actions
-        for link, action in zip(self.links, actions):
-            link.send_step(int(action))
+        for (link, env), action in zip(self.slots, actions):
+            link.send_step(int(action), env)
+        self._flush()
 
     def step_wait(self):
-        self._wait(self.links, "step")
+        self._wait(range(self.num_envs), "step")
         observations, rewards, dones, infos = [], [], [], []
-        for index in range(len(self.links)):
+        for index in range(self.num_envs):
             observation, reward, terminated, truncated, info = self.take_step(index)
             observations.append(observation)
             rewards.append(reward)
@@ -349,52 +381,61 @@ class GraphVecEnv(VecEnv):
         for index in finished:
             self.send_reset_to(index)
         if finished:
-            self._wait([self.links[index] for index in finished], "reset")
+            self._flush()
+            self._wait(finished, "reset")
             for index in finished:
                 observations[index] = self.take_reset(index)
         return np.stack(observations), np.array(rewards, dtype=np.float32), np.array(dones), infos
 
-    # --- one simulator at a time: road_policy_node.per_simulator_ppo acts on each as it answers ---
+    # --- one environment at a time: road_policy_node.per_simulator_ppo acts on each as it answers ---
     acts_per_simulator = True
     """Offers the calls below, so a learner need not wait for every simulator before it acts."""
 
     def send_step_to(self, index: int, action: int) -> None:
-        self.links[index].send_step(int(action))
+        """Queue a step for environment ``index``: it goes out with its simulator's next batch, at
+        the next ``wait_for_any``."""
+        link, env = self.slots[index]
+        link.send_step(int(action), env)
 
     def send_reset_to(self, index: int) -> None:
-        self.links[index].send_reset()
+        link, env = self.slots[index]
+        link.send_reset(env=env)
 
     def wait_for_any(self, indices: list[int]) -> list[int]:
-        """Those of ``indices`` whose simulator has answered its last command (at least one)."""
-        links = self.links
-        if not any(links[i].ready() for i in indices):
-            self.graph.spin_until(lambda: any([_answered(links[i]) for i in indices]), self.step_timeout_s,
-                                  f"step of any of {[links[i].namespace for i in indices]}")
-        return [i for i in indices if links[i].ready()]
+        """Those of ``indices`` whose environment has answered its last command (at least one),
+        once the queued commands are sent."""
+        self._flush()
+        slots = self.slots
+        if not any(slots[i][0].ready(slots[i][1]) for i in indices):
+            self.graph.spin_until(lambda: any([_answered(*slots[i]) for i in indices]), self.step_timeout_s,
+                                  f"step of any of {sorted({slots[i][0].namespace for i in indices})}")
+        return [i for i in indices if slots[i][0].ready(slots[i][1])]
 
     def take_step(self, index: int) -> tuple[np.ndarray, float, bool, bool, dict]:
         """The answer to a step: (observation, reward, terminated, truncated, info), as ``step_wait``
-        gives it for one simulator except that a finished episode's observation is its last one
+        gives it for one environment except that a finished episode's observation is its last one
         (no reset is sent: ``send_reset_to`` then ``take_reset``)."""
-        observation, reward, terminated, truncated, info = self.links[index].result()
+        link, env = self.slots[index]
+        observation, reward, terminated, truncated, info = link.result(env)
         return observation, reward, terminated, truncated, step_info(info, observation, terminated, truncated)
 
     def take_reset(self, index: int) -> np.ndarray:
-        observation, _, _, _, self.reset_infos[index] = self.links[index].result()
+        link, env = self.slots[index]
+        observation, _, _, _, self.reset_infos[index] = link.result(env)
         return observation
 
     def close(self) -> None:
         self.graph.close(self.links)
 
     def get_attr(self, attr_name, indices=None):
-        return [getattr(self.links[i], attr_name) for i in self._get_indices(indices)]
+        return [getattr(self.slots[i][0], attr_name) for i in self._get_indices(indices)]
 
     def set_attr(self, attr_name, value, indices=None) -> None:
         for i in self._get_indices(indices):
-            setattr(self.links[i], attr_name, value)
+            setattr(self.slots[i][0], attr_name, value)
 
     def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
-        return [getattr(self.links[i], method_name)(*method_args, **method_kwargs) for i in self._get_indices(indices)]
+        return [getattr(self.slots[i][0], method_name)(*method_args, **method_kwargs) for i in self._get_indices(indices)]
 
     def env_is_wrapped(self, wrapper_class, indices=None):
         return [False for _ in self._get_indices(indices)]

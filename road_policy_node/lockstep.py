@@ -10,16 +10,20 @@ monitor waits for verdicts with the same :class:`VerdictWait`.
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 from rcl_interfaces.msg import IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
-from msgs_json import topics
+from msgs_json import codec, topics
 from road_runtime.ros_support import MessageGate, declare_seconds, expected_node, steady_timer
 
 
 class VerdictWait:
     """The judge's verdicts by collision id, and how long a crash waits for its verdict."""
+
+    KEPT = 256
+    """Most verdicts kept: beyond it the oldest go (late verdicts of crashes nobody waits for any more)."""
 
     def __init__(self, timeout_s: float):
         self.timeout_s = timeout_s
@@ -29,6 +33,8 @@ class VerdictWait:
 
     def add(self, verdict: dict) -> None:
         self.verdicts[verdict["collision_id"]] = verdict
+        if len(self.verdicts) > self.KEPT:
+            del self.verdicts[next(iter(self.verdicts))]
 
     def get(self, collision_id: str | None) -> dict | None:
         return self.verdicts.get(collision_id) if collision_id else None
@@ -48,10 +54,28 @@ class VerdictWait:
         self.start(collision_id)
         return time.monotonic() - self._waiting_since[collision_id] > self.timeout_s
 
+    def forget(self, collision_id: str | None) -> None:
+        """Drop one collision's verdict and wait (its step has been answered)."""
+        if collision_id:
+            self.verdicts.pop(collision_id, None)
+            self._waiting_since.pop(collision_id, None)
+
     def clear(self) -> None:
         """Forget every verdict and wait (late or duplicated verdicts of earlier steps are no use)."""
         self.verdicts.clear()
         self._waiting_since.clear()
+
+
+@dataclass
+class EnvironmentState:
+    """Where one of the simulator's environments is in the lock-step protocol, as the steering side sees it."""
+
+    episode: int = -1
+    """The episode of the last reset."""
+    expected: tuple[int, int] | None = None
+    """(episode, step) of the observation that answers the last command."""
+    observation: dict | None = None
+    """The observation that answers the last command (None until it arrives)."""
 
 
 class LockStepClient:
@@ -59,28 +83,48 @@ class LockStepClient:
 
     Each command (reset to an episode, or one step with an action) names the episode and step it
     answers; only the observation that answers the last command is taken (``observation``, None
-    until it arrives): late, duplicated or foreign observations are dropped. Each command also
-    forgets the verdicts of earlier steps. ``on_observation`` and ``on_verdict`` are called with
-    each observation taken and each verdict received.
+    until it arrives): late, duplicated or foreign observations are dropped. ``on_observation`` and
+    ``on_verdict`` are called with each observation taken and each verdict received.
+
+    Two transports. By default commands go out one by one (road/action) to the simulator's
+    environment 0 and each command forgets the verdicts of earlier steps. With ``envs`` (a number)
+    the client steers that many of the simulator's environments (``road_sim_node.node``'s ``envs``):
+    ``send_reset``/``send_step`` name the environment and are queued, :meth:`flush` sends what is
+    queued as one road/action_batch, and the road/observation_batch that answers it fills each
+    environment's ``observation``; a command forgets the verdict of its own environment's last crash.
     """
 
     def __init__(self, node: Node, gate: MessageGate, verdict_timeout_s: float, on_observation=None, on_verdict=None,
-                 judge_node: str | None = None):
+                 judge_node: str | None = None, envs: int | None = None):
         self.node = node
         self.gate = gate
-        self.action_pub = gate.publisher(topics.ACTION)
+        self.batched = envs is not None
+        self.action_pub = gate.publisher(topics.ACTION_BATCH if self.batched else topics.ACTION)
         self.verdicts = VerdictWait(verdict_timeout_s)
-        self.episode = -1
-        """The episode of the last reset."""
-        self.expected: tuple[int, int] | None = None
-        """(episode, step) of the observation that answers the last command."""
-        self.observation: dict | None = None
+        self.states = [EnvironmentState() for _ in range(envs or 1)]
+        self._queued: list[dict] = []
         self._on_observation = on_observation
         self._on_verdict = on_verdict
-        gate.subscribe(topics.OBSERVATION, self._take_observation)
+        if self.batched:
+            gate.subscribe(topics.OBSERVATION_BATCH, self._take_batch)
+        else:
+            gate.subscribe(topics.OBSERVATION, self._take_observation)
         # Verdicts count only from ``judge_node`` (a fully qualified node name) when given; any
         # other publisher's are rejected and counted by the gate.
         gate.subscribe(topics.VERDICT, self._take_verdict, only_from=judge_node)
+
+    # Environment 0, for the one-environment drivers.
+    @property
+    def episode(self) -> int:
+        return self.states[0].episode
+
+    @property
+    def expected(self) -> tuple[int, int] | None:
+        return self.states[0].expected
+
+    @property
+    def observation(self) -> dict | None:
+        return self.states[0].observation
 
     def connected(self) -> bool:
         """Something listens to the commands (not necessarily a simulator)."""
@@ -89,30 +133,55 @@ class LockStepClient:
     def simulator_listening(self) -> bool:
         """A listener to the commands *and* a publisher of observations: another listener on the
         action topic alone is not a simulator, and a reset sent to it would be lost."""
-        return self.connected() and self.node.count_publishers(topics.OBSERVATION.name) > 0
+        answers = topics.OBSERVATION_BATCH if self.batched else topics.OBSERVATION
+        return self.connected() and self.node.count_publishers(answers.name) > 0
 
-    def send_reset(self, episode: int, seed: int | None = None) -> None:
-        self.episode = episode
-        self._expect(episode, 0)
-        self.gate.publish(self.action_pub, topics.ACTION, {"command": "reset", "episode": episode, "step": 0, "seed": seed})
+    def send_reset(self, episode: int, seed: int | None = None, env: int = 0) -> None:
+        self.states[env].episode = episode
+        self._expect(env, episode, 0)
+        self._send(env, {"command": "reset", "episode": episode, "step": 0, "seed": seed})
 
-    def send_step(self, action: int) -> None:
-        step = self.observation["step"]
-        self._expect(self.episode, step + 1)
-        self.gate.publish(self.action_pub, topics.ACTION,
-                          {"command": "step", "episode": self.episode, "step": step, "action": int(action)})
+    def send_step(self, action: int, env: int = 0) -> None:
+        state = self.states[env]
+        step = state.observation["step"]
+        self._expect(env, state.episode, step + 1)
+        self._send(env, {"command": "step", "episode": state.episode, "step": step, "action": int(action)})
 
-    def _expect(self, episode: int, step: int) -> None:
-        self.expected = (episode, step)
-        self.observation = None
-        self.verdicts.clear()
+    def flush(self) -> None:
+        """Send the queued commands as one batch (batched transport; nothing queued: nothing sent)."""
+        if self._queued:
+            commands, self._queued = self._queued, []
+            self.gate.publish(self.action_pub, topics.ACTION_BATCH, {"commands": commands})
 
-    def _take_observation(self, observation: dict) -> None:
-        if self.expected != (observation["episode"], observation["step"]):
+    def _send(self, env: int, command: dict) -> None:
+        if self.batched:
+            self._queued = [queued for queued in self._queued if queued["env"] != env]  # the newer command wins
+            self._queued.append(codec.stamped(topics.ACTION.schema, {**command, "env": env}))
+        else:
+            self.gate.publish(self.action_pub, topics.ACTION, command)
+
+    def _expect(self, env: int, episode: int, step: int) -> None:
+        state = self.states[env]
+        if self.batched:
+            self.verdicts.forget(state.observation["collision_id"] if state.observation else None)
+        else:
+            self.verdicts.clear()
+        state.expected = (episode, step)
+        state.observation = None
+
+    def _take_observation(self, observation: dict, env: int = 0) -> None:
+        state = self.states[env]
+        if state.expected != (observation["episode"], observation["step"]):
             return
-        self.observation = observation
+        state.observation = observation
         if self._on_observation is not None:
             self._on_observation(observation)
+
+    def _take_batch(self, batch: dict) -> None:
+        for observation in batch["observations"]:
+            env = observation.get("env", 0)
+            if env < len(self.states):  # an environment this client does not steer: not its answer
+                self._take_observation(observation, env)
 
     def _take_verdict(self, verdict: dict) -> None:
         self.verdicts.add(verdict)

@@ -47,7 +47,10 @@ class TrainConfig:
     seed_pool_start: int = 5
     """First seed of the pool."""
     sims: int = 2
-    """Simulator processes feeding the learner (vector env size)."""
+    """Simulator processes feeding the learner."""
+    envs_per_sim: int = 1
+    """Environments each simulator process steps (its ``envs``): the learner's vector env has sims x
+    envs_per_sim of them, and the commands to one simulator's go out as one message per step."""
     backend: str = "auto"
     """Judge backend: vit | rules | auto (vit when the shipped checkpoints exist, else rules)."""
     core: str = "stock"
@@ -117,7 +120,9 @@ class TrainConfig:
             (self.core in CORES, "core", f"one of {CORES}"),
             (self.total_steps >= 1, "total_steps", ">= 1"),
             (1 <= self.sims <= 16, "sims", "in [1, 16]"),
-            (self.n_steps >= 2 and self.n_steps % max(self.sims, 1) == 0, "n_steps", f">= 2 and divisible by sims ({self.sims})"),
+            (1 <= self.envs_per_sim <= 16, "envs_per_sim", "in [1, 16]"),
+            (self.n_steps >= 2 and self.n_steps % max(self.envs, 1) == 0, "n_steps",
+             f">= 2 and divisible by sims x envs_per_sim ({self.envs})"),
             (1 <= self.batch_size, "batch_size", ">= 1"),
             (self.n_epochs >= 1, "n_epochs", ">= 1"),
             (0.0 < self.learning_rate < 1.0, "learning_rate", "in (0, 1)"),
@@ -138,6 +143,11 @@ class TrainConfig:
              f">= 0 and at most the seed pool ({self.seed_pool})" if self.seed_pool else "in [0, 100000]"),
         ]
         check_fields(self, checks)
+
+    @property
+    def envs(self) -> int:
+        """Environments the learner steps: sims x envs_per_sim."""
+        return self.sims * self.envs_per_sim
 
     def reward_config(self, mode: str | None = None):
         """The reward this run learns from (``mode`` overrides ``reward``: evaluation always asks the judge)."""
@@ -386,12 +396,12 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
     resuming = checkpoint_path.exists()
     if resuming:
         start = checkpoint_timesteps(checkpoint_path)
-        first_episodes = _truncate_episode_log(out / "episodes.csv", start, config.sims)
+        first_episodes = _truncate_episode_log(out / "episodes.csv", start, config.envs)
         print(f"[road policy train] resuming {out} from step {start}", file=sys.stderr)
     elif (out / "episodes.csv").exists():
         # An attempt stopped before its first checkpoint: its episodes are not this run's (which
         # starts again from step 0), and kept they would be counted twice in curves and convergence.
-        _truncate_episode_log(out / "episodes.csv", 0, config.sims)
+        _truncate_episode_log(out / "episodes.csv", 0, config.envs)
     start_outcomes = plan_start_outcomes(config, out) if config.plan_start_seeds and not resuming else None
     plan_start = json.loads((out / "plan_start.json").read_text()) if (out / "plan_start.json").exists() else None
     with ExitStack() as stack:
@@ -399,7 +409,7 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
         if config.action == "plan":
             env = PlanVecEnv(env, config.max_hold, config.gamma, scenario_action_names(config.scenario))
         vehicles, features = observation_layout(config.scenario, config.turn_signals)
-        model = PerSimulatorPPO("MlpPolicy", env, n_steps=config.n_steps // config.sims,
+        model = PerSimulatorPPO("MlpPolicy", env, n_steps=config.n_steps // config.envs,
                                 learning_rate=config.learning_rate, batch_size=config.batch_size,
                                 n_epochs=config.n_epochs, gamma=config.gamma, ent_coef=config.ent_coef, seed=config.seed,
                                 policy_kwargs=policy_kwargs(config.policy_net, config.net_arch, vehicles, list(features),

@@ -17,20 +17,33 @@ every message (``road_runtime.publisher_identity``), not a name a payload could 
 
 With ``use_sim_time`` the frames and events are stamped with simulated time, as the other nodes'
 clocks (on ``use_sim_time``) then read; without it, with the wall clock.
+
+A simulator can step several environments (parameter ``envs``, default 1), each with its own
+episodes, seeds (``road_sim_node.session.episode_seed``) and collision ids (``<run_id>.env<j>/...``).
+A learner commands them in batches: one ``road/policy/action_batch`` message carries a command per
+environment, and one ``road/sim/observation_batch`` answers all those applied, so the lock-step
+round trip and both ends' message handling are paid once per batch rather than once per
+environment step. Single commands (``road/action`` naming its ``env``) are answered with single
+observations, as before. Frame stamps stay unique within the node (the judge pairs a collision
+with its frame by stamp), and with more than one environment there is no single simulated time:
+``envs`` > 1 refuses ``use_sim_time`` and publishes no ``/clock``.
 """
 
 from __future__ import annotations
 
-from dataclasses import fields
+from dataclasses import fields, replace
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
-from msgs_json import topics
+from msgs_json import codec, topics
 from road_runtime.publisher_identity import PublisherDirectory, Sender
 from road_runtime.ros_support import MessageGate, declare_strict, image_message, stamp_dict
-from road_sim_node.session import EPISODE_DURATION_S, SimConfig, SimSession
+from road_sim_node.session import EPISODE_DURATION_S, SimConfig, SimSession, StepResult
+
+MAX_ENVS = 16
+"""Most environments one simulator steps (road/action_batch's limit)."""
 
 PARAMETER_RANGES = {
     "seed": IntegerRange(from_value=0, to_value=2**31 - 1, step=1),
@@ -78,103 +91,171 @@ class SimNode(Node):
                 descriptor.floating_point_range = [kind]
             default = spec.default if spec.name != "run_id" else self.get_fully_qualified_name().strip("/").replace("/", ".")
             values[spec.name] = declare_strict(self, spec.name, default, descriptor)
+        envs = declare_strict(self, "envs", 1, ParameterDescriptor(
+            description=f"environments this simulator steps, each with its own episodes and seeds (1-{MAX_ENVS}); "
+                        "a learner commands them in batches on road/policy/action_batch", read_only=True,
+            integer_range=[IntegerRange(from_value=1, to_value=MAX_ENVS, step=1)]))
+        if envs > 1 and self.get_parameter("use_sim_time").value:
+            raise ValueError(f"envs={envs} with use_sim_time=true: each environment keeps its own simulated time and "
+                             f"/clock can carry one; use envs=1 on simulated time")
         config = SimConfig(**values)
-        self.session = SimSession(config, stamp_source=self._stamp)  # raises ValueError naming a bad parameter
+        # raises ValueError naming a bad parameter
+        self.sessions = [SimSession(config if envs == 1 else replace(config, run_id=f"{config.run_id}.env{index}"),
+                                    stamp_source=self._stamp, env=index) for index in range(envs)]
+        self.session = self.sessions[0]
+        """Environment 0 (the only one unless ``envs`` > 1)."""
+        self._last_stamp_ns = -1
         self.gate = MessageGate(self)
-        self.clock_pub = self.gate.publisher(topics.CLOCK)
+        self.clock_pub = self.gate.publisher(topics.CLOCK) if envs == 1 else None
         self.bev_pub = self.gate.publisher(topics.BEV)
         self.observation_pub = self.gate.publisher(topics.OBSERVATION)
+        self.observation_batch_pub = self.gate.publisher(topics.OBSERVATION_BATCH)
         self.collision_pub = self.gate.publisher(topics.COLLISION)
         self.episode_pub = self.gate.publisher(topics.EPISODE)
         self.action_subscription = self.gate.subscribe(topics.ACTION, self.on_action, with_sender=True)
+        self.action_batch_subscription = self.gate.subscribe(topics.ACTION_BATCH, self.on_action_batch, with_sender=True)
         self.action_senders = PublisherDirectory(self, self.resolve_topic_name(topics.ACTION.name))
+        self.action_batch_senders = PublisherDirectory(self, self.resolve_topic_name(topics.ACTION_BATCH.name))
         self.served: Sender | None = None
         """The driver this simulator serves (the sender of the first reset it took)."""
         self.steps_applied = 0
         self.get_logger().info(
             f"{config.scenario} simulator ready (seed {config.seed}, core {config.core}, "
-            f"{config.image_size}px BEV); waiting for a reset on {self.resolve_topic_name(topics.ACTION.name)}"
+            f"{config.image_size}px BEV{f', {envs} environments' if envs > 1 else ''}); waiting for a reset on "
+            f"{self.resolve_topic_name((topics.ACTION if envs == 1 else topics.ACTION_BATCH).name)}"
         )
 
+    # --- commands ------------------------------------------------------------------------
     def on_action(self, command: dict, sender: Sender) -> None:
-        if not self._serves(command, sender):
+        if not self._serves(command["command"] == "reset", sender, command["command"], topics.ACTION.name):
             return
-        session = self.session
+        result = self._apply(command, "$", topics.ACTION.name)
+        if result is not None:
+            self._publish_events(result)
+            self.gate.publish(self.observation_pub, topics.OBSERVATION, self._observation(result, command))
+            self._publish_end(result, command)
+
+    def on_action_batch(self, batch: dict, sender: Sender) -> None:
+        commands = batch["commands"]
+        if not self._serves(any(c["command"] == "reset" for c in commands), sender, "batch of commands",
+                            topics.ACTION_BATCH.name):
+            return
+        applied: list[tuple[dict, StepResult]] = []
+        seen: set[int] = set()
+        for index, command in enumerate(commands):
+            env = command.get("env", 0)
+            if env in seen:
+                self.gate.reject(topics.ACTION_BATCH.name, f"$.commands[{index}].env",
+                                 f"a second command for environment {env} in one batch", kind="duplicate environment")
+                continue
+            seen.add(env)
+            result = self._apply(command, f"$.commands[{index}]", topics.ACTION_BATCH.name)
+            if result is not None:
+                applied.append((command, result))
+        for _, result in applied:
+            self._publish_events(result)
+        if applied:
+            self.gate.publish(self.observation_batch_pub, topics.OBSERVATION_BATCH, {"observations": [
+                codec.stamped(topics.OBSERVATION.schema, self._observation(result, command)) for command, result in applied]})
+        for command, result in applied:
+            self._publish_end(result, command)
+
+    def _apply(self, command: dict, where: str, topic_name: str) -> StepResult | None:
+        """Carry out one command on its environment: its result, or None when it was rejected (logged,
+        counted) or the simulator failed on it."""
+        env = command.get("env", 0)
+        if env >= len(self.sessions):
+            self.gate.reject(topic_name, f"{where}.env", f"environment {env} does not exist: this simulator steps "
+                                                          f"{len(self.sessions)} (its envs parameter)", kind="unknown environment")
+            return None
+        session = self.sessions[env]
         if command["command"] == "reset":
-            self._run(lambda: session.reset(command["episode"], command.get("seed"), frame=self._frames_wanted()))
-            return
+            return self._run(session, lambda: session.reset(command["episode"], command.get("seed"), frame=self._frames_wanted()),
+                             where, topic_name)
         episode, step, action = command["episode"], command["step"], command["action"]
+        whose = f"environment {env}'s " if len(self.sessions) > 1 else ""
         if session.done:
-            self.gate.reject(topics.ACTION.name, "$.command",
-                             f"episode {session.episode} is over (or none started); send a reset",
-                             kind="episode over")
+            self.gate.reject(topic_name, f"{where}.command",
+                             f"{whose}episode {session.episode} is over (or none started); send a reset", kind="episode over")
         elif (episode, step) != (session.episode, session.step_count):
-            self.gate.reject(topics.ACTION.name, "$.step",
+            self.gate.reject(topic_name, f"{where}.step",
                              f"stale step: action names episode {episode} step {step}, "
-                             f"simulator is at episode {session.episode} step {session.step_count}", kind="stale step")
+                             f"{f'environment {env}' if whose else 'simulator'} is at episode {session.episode} "
+                             f"step {session.step_count}", kind="stale step")
         elif action >= session.action_count:
-            self.gate.reject(topics.ACTION.name, "$.action",
+            self.gate.reject(topic_name, f"{where}.action",
                              f"action {action} is not in [0, {session.action_count}) {session.action_names}",
                              kind="action out of range")
         else:
             self.steps_applied += 1
-            self._run(lambda: session.step(action, frame=self._frames_wanted()))
+            return self._run(session, lambda: session.step(action, frame=self._frames_wanted()), where, topic_name)
+        return None
 
     def _frames_wanted(self) -> bool:
         """Per-step frames are drawn for someone: while the frame topic has a subscriber."""
         return self.bev_pub.get_subscription_count() > 0
 
-    def _serves(self, command: dict, sender: Sender) -> bool:
-        """Whether ``sender`` is the driver served (or may become it, with a reset)."""
+    def _serves(self, takes_over: bool, sender: Sender, what: str, topic_name: str) -> bool:
+        """Whether ``sender`` is the driver served (or may become it: ``takes_over``, a message with a reset)."""
         served = self.served
         if served is not None and sender.gid == served.gid:
             return True
-        if served is not None and self.action_senders.present(served.gid):
-            self.gate.reject(topics.ACTION.name, "$", f"foreign {command['command']} from {_name(sender)}: this "
-                                                      f"simulator serves {_name(served)} while it is in the graph",
-                             kind="foreign command")
+        if served is not None and (self.action_senders.present(served.gid) or self.action_batch_senders.present(served.gid)):
+            self.gate.reject(topic_name, "$", f"foreign {what} from {_name(sender)}: this simulator serves "
+                                              f"{_name(served)} while it is in the graph", kind="foreign command")
             return False
-        if command["command"] != "reset":
+        if not takes_over:
             return True  # nobody served yet: the step is refused as one before any reset
         if served is not None:
             self.get_logger().info(f"{_name(served)} left the graph; now serving {_name(sender)}")
         self.served = sender
         return True
 
-    def _run(self, advance) -> None:
-        """Advance the simulation; an internal simulator failure ends the episode, not the node."""
+    def _run(self, session: SimSession, advance, where: str, topic_name: str) -> StepResult | None:
+        """Advance one environment; an internal simulator failure ends its episode, not the node."""
         try:
-            result = advance()
+            return advance()
         except Exception as exc:  # highway-env raising mid-step must not take the graph down
-            self.session.done = True
-            self.gate.reject(topics.ACTION.name, "$", f"simulator failed on this command ({type(exc).__name__}: {exc}); "
-                                                      "the episode is abandoned, send a reset", kind="simulator failure")
+            session.done = True
+            self.gate.reject(topic_name, where, f"simulator failed on this command ({type(exc).__name__}: {exc}); "
+                                                "the episode is abandoned, send a reset", kind="simulator failure")
             self.get_logger().error(f"simulator failure: {exc!r}")
-            return
-        self._publish(result)
+            return None
 
+    # --- publishing ----------------------------------------------------------------------
     def _stamp(self) -> dict:
         """The stamp of what the step just simulated produced: simulated time when this node runs on
         use_sim_time (what its clock reads once the /clock it publishes has arrived, taken directly
-        rather than from the round trip), else its clock (the wall clock)."""
+        rather than from the round trip), else its clock (the wall clock), strictly increasing within
+        the node: the judge finds a collision's frame by its stamp, whichever environment drew it."""
         if self.get_parameter("use_sim_time").value:
             return self.session.sim_stamp()
-        return stamp_dict(self.get_clock().now().to_msg())
+        now_ns = max(self.get_clock().now().nanoseconds, self._last_stamp_ns + 1)
+        self._last_stamp_ns = now_ns
+        return {"sec": now_ns // 1_000_000_000, "nanosec": now_ns % 1_000_000_000}
 
-    def _publish(self, result) -> None:
+    def _observation(self, result: StepResult, command: dict) -> dict:
+        return result.observation if "env" not in command and len(self.sessions) == 1 else {
+            **result.observation, "env": command.get("env", 0)}
+
+    def _publish_events(self, result: StepResult) -> None:
+        """/clock (one environment only), the frame and the collision event: what comes before the observation."""
         for note in result.notes:
             self.get_logger().warning(note)
         # /clock first: a subscriber on simulated time has reached the frame's time when the frame comes.
-        clock = Clock()
-        clock.clock.sec, clock.clock.nanosec = (self.session.sim_stamp()[key] for key in ("sec", "nanosec"))
-        self.clock_pub.publish(clock)
+        if self.clock_pub is not None:
+            clock = Clock()
+            clock.clock.sec, clock.clock.nanosec = (self.session.sim_stamp()[key] for key in ("sec", "nanosec"))
+            self.clock_pub.publish(clock)
         if result.bev is not None:
             self.bev_pub.publish(image_message(result.bev, result.observation["bev_stamp"]))
         if result.collision is not None:
             self.gate.publish(self.collision_pub, topics.COLLISION, result.collision)
-        self.gate.publish(self.observation_pub, topics.OBSERVATION, result.observation)
+
+    def _publish_end(self, result: StepResult, command: dict) -> None:
         if result.episode_end is not None:
-            self.gate.publish(self.episode_pub, topics.EPISODE, result.episode_end)
+            end = result.episode_end if len(self.sessions) == 1 else {**result.episode_end, "env": command.get("env", 0)}
+            self.gate.publish(self.episode_pub, topics.EPISODE, end)
 
 
 def main(args=None) -> int:

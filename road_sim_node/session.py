@@ -146,8 +146,11 @@ def make_env(config: SimConfig):
     return env_class(config=env_config(config))
 
 
-def episode_seed(base_seed: int, episode: int) -> int:
-    return int(np.random.SeedSequence([base_seed, episode]).generate_state(1)[0])
+def episode_seed(base_seed: int, episode: int, env: int = 0) -> int:
+    """Episode ``episode``'s seed in environment ``env`` of a simulator with base seed ``base_seed``
+    (environment 0 keeps the seeds of a one-environment simulator; the others get streams of their own)."""
+    entropy = [base_seed, episode] if env == 0 else [base_seed, episode, env]
+    return int(np.random.SeedSequence(entropy).generate_state(1)[0])
 
 
 def now_stamp() -> dict:
@@ -205,9 +208,12 @@ class SimSession:
     step is simulated.
     """
 
-    def __init__(self, config: SimConfig, stamp_source=None):
+    def __init__(self, config: SimConfig, stamp_source=None, env: int = 0):
         config.validate()
         self.config = config
+        self.env_index = env
+        """Which of its simulator's environments this session is (``road_sim_node.node``'s ``envs``):
+        its episodes draw their seeds from a stream of their own."""
         self.env = make_env(config)
         self.stamp_source = stamp_source or now_stamp
         self.frames_simulated = 0
@@ -229,7 +235,7 @@ class SimSession:
         """Start ``episode``; ``frame``: whether anyone wants a per-step frame now (see ``frame_every``)."""
         self.episode = episode
         if seed is None:
-            seed = episode_seed(self.config.seed, episode)
+            seed = episode_seed(self.config.seed, episode, self.env_index)
             if self.config.seed_pool:
                 seed = self.config.seed_pool_start + seed % self.config.seed_pool
         self.seed = int(seed)

@@ -13,7 +13,8 @@ def action(**overrides):
 
 def test_every_schema_is_a_valid_json_schema():
     names = codec.schema_names()
-    assert set(names) == {"road/action", "road/observation", "road/collision", "road/episode", "road/verdict"}
+    assert set(names) == {"road/action", "road/action_batch", "road/observation", "road/observation_batch",
+                          "road/collision", "road/episode", "road/verdict"}
     for name in names:
         codec._validator(name)  # check_schema raises on an invalid schema
 
@@ -89,6 +90,10 @@ def _valid(collision_payload):
      "not valid Unicode"),
     ('{"schema": "road/action", "version": 1, "command": "step", "episode": 0, "step": 0, "action": 1e400}', "$",
      "out of the range of a double"),
+    ('{"schema": "road/action", "version": 1, "command": "step", "episode": 0, "step": 0, "action": 1, "x": -1.8E+308}',
+     "$", "out of the range of a double"),
+    ('{"schema": "road/action", "version": 1, "command": "step", "episode": 0, "step": 0, "action": 1, "x": 1'
+     + "0" * 309 + '.5}', "$", "out of the range of a double"),
     ('{"schema": "road/action", "version": 1, "command": "step", "episode": 0, "step": 0, "action": 1, "pad": "'
      + "x" * 5000 + '"}', "$", "over the topic's limit of 4096"),
 ])

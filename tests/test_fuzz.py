@@ -29,7 +29,7 @@ launch:
       param: [{name: driver, value: aggressive}, {name: episodes, value: 2}]
       on_exit: shutdown
 """
-SUBSCRIBED = {"/road/policy/action", "/road/sim/bev", "/road/sim/collision", "/road/sim/observation",
+SUBSCRIBED = {"/road/policy/action", "/road/policy/action_batch", "/road/sim/bev", "/road/sim/collision", "/road/sim/observation",
               "/road/sim/episode", "/road/judge/verdict"}
 
 
@@ -66,6 +66,7 @@ def test_fuzzed_graph_loses_no_node_and_still_judges_a_crash(tmp_path):
     assert all(rejected[topic] >= 0.5 * sent[topic] for topic in SUBSCRIBED), rejected
     assert rejected["/road/judge/verdict"] == sent["/road/judge/verdict"], "verdicts from the fuzzer are all foreign"
     assert rejected["/road/policy/action"] >= 0.95 * sent["/road/policy/action"], "the simulator serves its driver only"
+    assert rejected["/road/policy/action_batch"] >= 0.95 * sent["/road/policy/action_batch"], "batches too"
     (check,) = report["checks"]
     assert check["ok"] and check["crash"]["verdict"]["error"] is None, check
     for label, memory in report["memory_mb"].items():

@@ -180,14 +180,15 @@ def test_a_first_reset_that_no_simulator_heard_is_sent_again(ros_context):
     graph.add(link.node)
     sim = None
     try:
-        link.send_reset(seed=7)  # nobody listens yet: this one is lost
+        link.send_reset(seed=7)
+        link.flush()  # nobody listens yet: this one is lost
         sim = sim_node(ros_context, "/lost_reset", seed=1)
         graph.add(sim)
         graph.spin_until(lambda: _answered(link), FIRST_RESET_RESEND_S + 20, "the resent first reset")
         assert link.resets_resent >= 1
         assert (link.observation["episode"], link.observation["step"], link.observation["seed"]) == (0, 0, 7)
         link.send_step(1)
-        graph.spin_until(link.ready, 20, "a step after it")
+        graph.spin_until(lambda: _answered(link), 20, "a step after it")
         assert link.observation["step"] == 1
     finally:
         graph.executor.shutdown(timeout_sec=1.0)

@@ -10,7 +10,9 @@ network, rollout length and PPO settings; each first runs one rollout and update
 start, discovery, kernel loading, torch's first calls), then they take turns, one rollout and
 update each per round, for ``--rounds`` rounds (a machine whose load changes slows them alike). A
 fourth configuration, the graph with 1 simulator on the torch policy's forward pass instead of the
-numpy copy's, measures what that copy saves. Each run's wall time is also split into rollout
+numpy copy's, measures what that copy saves; with ``--envs-per-sim`` N > 1 (each simulator steps N
+environments, commanded in one batch message per step, and the limit steps N in its process) a fifth,
+the graph with 1 simulator of 1 environment, measures what the batches gain. Each run's wall time is also split into rollout
 and update (SB3's ``train()``, as long with any number of simulators), which shows which of the
 two holds a ratio back. The resident memory of every process is printed at the end.
 Goals: graph with 1 simulator >= 0.8 of the limit; 2 simulators >= 1.6x one.
@@ -36,7 +38,7 @@ def _ppo(env, config, numpy_forward: bool = True):
     from road_policy_node.per_simulator_ppo import PerSimulatorPPO
 
     vehicles, features = observation_layout(config.scenario, config.turn_signals)
-    return PerSimulatorPPO("MlpPolicy", env, n_steps=config.n_steps // config.sims, learning_rate=config.learning_rate,
+    return PerSimulatorPPO("MlpPolicy", env, n_steps=config.n_steps // config.envs, learning_rate=config.learning_rate,
                            batch_size=config.batch_size, n_epochs=config.n_epochs, gamma=config.gamma, seed=config.seed,
                            policy_kwargs=policy_kwargs(config.policy_net, config.net_arch, vehicles, list(features),
                                                        config.share_extractor),
@@ -90,14 +92,19 @@ def measure(scenario_config: dict, rounds: int) -> tuple[dict, dict]:
     runs, pids = [], {}
     with ExitStack() as stack:
         limit_config = TrainConfig(sims=1, **scenario_config)
-        # The same learner as the graph's (PerSimulatorPPO's rollout and numpy forward pass).
-        limit_sim = SimConfig(scenario=limit_config.scenario, core=limit_config.core, seed=limit_config.seed,
-                              frame_every=0, run_id="limit")
-        env = InProcessSimulators([lambda: SessionDriveEnv(limit_sim, RewardConfig(mode=limit_config.reward))])
+        # The same learner as the graph's (PerSimulatorPPO's rollout and numpy forward pass), over as
+        # many in-process environments as one simulator of the graph steps.
+        limit_sims = [SimConfig(scenario=limit_config.scenario, core=limit_config.core, seed=limit_config.seed + index,
+                                frame_every=0, run_id=f"limit.env{index}") for index in range(limit_config.envs_per_sim)]
+        env = InProcessSimulators([lambda sim=sim: SessionDriveEnv(sim, RewardConfig(mode=limit_config.reward))
+                                   for sim in limit_sims])
         stack.callback(env.close)
         runs.append(Run("limit", _ppo(env, limit_config), limit_config))
-        for name, sims in (("graph 1", 1), ("graph 2", 2), ("graph 1, torch forward", 1)):
-            config = TrainConfig(sims=sims, **scenario_config)
+        graphs = [("graph 1", 1, {}), ("graph 2", 2, {}), ("graph 1, torch forward", 1, {})]
+        if limit_config.envs_per_sim > 1:  # what the batches gain, in the same rounds
+            graphs.append(("graph 1, 1 environment", 1, {"envs_per_sim": 1}))
+        for name, sims, change in graphs:
+            config = TrainConfig(sims=sims, **{**scenario_config, **change})
             tag = name.split(",")[0].replace(" ", "_")
             processes = stack.enter_context(SimulatorProcesses(config, f"bench_{tag}_{len(runs)}_{os.getpid()}", sims))
             graph_env, _ = build_graph_env(config, processes.namespaces, stack, config.reward,
@@ -123,9 +130,11 @@ def bench_train(args) -> int:
         print(f"[bench train] {scenario}: limit, graph with 1 and with 2 simulators, {args.rounds} alternating "
               f"rounds of {args.n_steps} steps ...", file=sys.stderr, flush=True)
         speeds, memory = measure(dict(scenario=scenario, reward="road", backend="rules", kg_uri="memory", core=args.core,
-                                      n_steps=args.n_steps, seed=args.seed, policy_net=args.policy_net), args.rounds)
+                                      n_steps=args.n_steps, seed=args.seed, policy_net=args.policy_net,
+                                      envs_per_sim=args.envs_per_sim), args.rounds)
         rows.append((scenario, speeds, memory))
-    print(f"PPO steps/s, {args.core} core, {args.policy_net} policy, rollout {args.n_steps}, rules judge; "
+    print(f"PPO steps/s, {args.core} core, {args.policy_net} policy, rollout {args.n_steps}, rules judge, "
+          f"{args.envs_per_sim} environment(s) per simulator (the limit: as many in one process); "
           f"load {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"  {'scenario':<13} {'limit':>7} {'graph 1':>8} {'graph 2':>8} {'1/limit':>8} {'2/1':>6} "
           f"{'graph 1 torch':>14} {'numpy/torch':>12}")
@@ -133,6 +142,12 @@ def bench_train(args) -> int:
         limit, one, two, torch_one = (speeds[name][0] for name in ("limit", "graph 1", "graph 2", "graph 1, torch forward"))
         print(f"  {scenario:<13} {limit:>7.1f} {one:>8.1f} {two:>8.1f} {one / limit:>8.2f} {two / one:>6.2f} "
               f"{torch_one:>14.1f} {one / torch_one:>12.2f}   (goals: 1/limit >= {GRAPH_GOAL}, 2/1 >= {TWO_SIMS_GOAL})")
+    if args.envs_per_sim > 1:
+        print(f"batches: graph with 1 simulator of {args.envs_per_sim} environments against 1 simulator of 1 "
+              f"(the same rollout of {args.n_steps} steps), PPO steps/s")
+        for scenario, speeds, _ in rows:
+            one, unbatched = speeds["graph 1"][0], speeds["graph 1, 1 environment"][0]
+            print(f"  {scenario:<13} {unbatched:>7.1f} -> {one:>7.1f}  ({one / unbatched:.2f}x)")
     print("wall ms per PPO step, rollout + update; 'rollouts 2/1' is what two simulators gain on the rollout "
           "alone (the update is the learner's, and as long for either)")
     for scenario, speeds, _ in rows:

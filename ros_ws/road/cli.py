@@ -240,6 +240,9 @@ def build_parser() -> argparse.ArgumentParser:
     b_train.add_argument("--n-steps", type=int, default=512, help="rollout length across simulators (default 512)")
     b_train.add_argument("--rounds", type=int, default=3, help="timed rollouts and updates per configuration (default 3)")
     b_train.add_argument("--policy-net", choices=["attention", "mlp"], default="attention")
+    b_train.add_argument("--envs-per-sim", type=int, default=1, metavar="N",
+                         help="environments each simulator process steps, commanded in one batch message per step "
+                              "(the limit runs N in its one process; default 1)")
     b_train.add_argument("--seed", type=int, default=0)
     b_train.set_defaults(func=cmd_bench_train)
     from road import bag_tools, fuzz

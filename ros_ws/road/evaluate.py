@@ -130,7 +130,7 @@ def evaluate(policy: str, scenario: str, episodes: int, seed: int = 1000, sims: 
         done_per_sim = [0] * sims
         bar = Progress(total=episodes, desc=f"evaluate {scenario}", unit="episode", enabled=progress)
         while sum(done_per_sim) < episodes:
-            actions = [actor.act(link.observation, index) for index, link in enumerate(env.links)]
+            actions = [actor.act(link.observation_of(slot), index) for index, (link, slot) in enumerate(env.slots)]
             _, _, dones, infos = env.step(actions)
             for index, (done, info) in enumerate(zip(dones, infos)):
                 if done and done_per_sim[index] < quota[index]:

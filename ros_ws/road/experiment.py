@@ -103,6 +103,8 @@ class ExperimentConfig:
     parallel: int = 2
     """Training processes at a time (one per core)."""
     sims: int = 1
+    envs_per_sim: int = 1
+    """Environments each training simulator steps, commanded in batches (TrainConfig.envs_per_sim)."""
     core: str = "fast"
     backend: str = "auto"
     """Judge in training and evaluation: vit (the paper), rules (ablation), auto (vit when shipped)."""
@@ -144,7 +146,9 @@ class ExperimentConfig:
             (self.step_increment >= 1, "step_increment", ">= 1"), (self.episodes >= 1, "episodes", ">= 1"),
             (self.parallel >= 1, "parallel", ">= 1"),
             (0.0 < self.responsibility_weight <= 10.0, "responsibility_weight", "in (0, 10]"), (1 <= self.sims <= 16, "sims", "in [1, 16]"),
-            (self.n_steps >= 2 and self.n_steps % self.sims == 0, "n_steps", f">= 2 and divisible by sims ({self.sims})"),
+            (1 <= self.envs_per_sim <= 16, "envs_per_sim", "in [1, 16]"),
+            (self.n_steps >= 2 and self.n_steps % (self.sims * self.envs_per_sim) == 0, "n_steps",
+             f">= 2 and divisible by sims x envs_per_sim ({self.sims * self.envs_per_sim})"),
             (self.seed_pool >= 0 and self.seed_pool_start >= 0 and self.eval_seed >= 0, "seed_pool", "seeds >= 0"),
             duration_check(self),
             ego_origin_check(self),
@@ -172,6 +176,7 @@ def _train_command(config: ExperimentConfig, reward: str, seed: int, steps: int,
             # Only where it is not the default: a step run's command (and run) stays what it was.
             *(["--action", "plan", "--max-hold", str(config.max_hold), "--plan-start-seeds", str(config.plan_start_seeds)]
               if config.action == "plan" else []),
+            *(["--envs-per-sim", str(config.envs_per_sim)] if config.envs_per_sim != 1 else []),
             "--kg-uri", _kg_uri(config)]
 
 

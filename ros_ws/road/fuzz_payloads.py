@@ -78,10 +78,14 @@ def samples(scenario: str = "intersection") -> dict[str, dict]:
     collision = kg_samples.left_turn_vs_oncoming_straight()
     collision["scenario"] = scenario if scenario == "intersection" else collision["scenario"]
     observation = {"schema": "road/observation", "version": codec.SCHEMA_VERSION, **_observation_sample(scenario)}
+    action = {"schema": "road/action", "version": 1, "command": "step", "episode": 0, "step": 0, "action": 1}
     examples = {
-        topics.ACTION.name: {"schema": "road/action", "version": 1, "command": "step", "episode": 0, "step": 0,
-                             "action": 1},
+        topics.ACTION.name: action,
+        topics.ACTION_BATCH.name: {"schema": "road/action_batch", "version": 1,
+                                   "commands": [{**action, "env": 0}, {**action, "env": 1, "command": "reset", "seed": None}]},
         topics.OBSERVATION.name: observation,
+        topics.OBSERVATION_BATCH.name: {"schema": "road/observation_batch", "version": 1,
+                                        "observations": [{**observation, "env": 0}]},
         topics.COLLISION.name: collision,
         topics.EPISODE.name: {"schema": "road/episode", "version": 1, "scenario": collision["scenario"], "episode": 0,
                               "seed": 1, "steps": 6, "time_s": 6.0, "outcome": "crash",

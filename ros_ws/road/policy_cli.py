@@ -48,6 +48,9 @@ def _train_args(parser) -> None:
                         help="attention: ego-attention over the vehicles' rows; mlp: an MLP on the flat table "
                              f"(default {defaults.policy_net})")
     parser.add_argument("--sims", type=int, default=defaults.sims, help="simulator processes feeding the learner (default 2)")
+    parser.add_argument("--envs-per-sim", type=int, default=defaults.envs_per_sim, metavar="N",
+                        help="environments each simulator process steps, commanded in one message per step: the "
+                             f"learner steps sims x N (default {defaults.envs_per_sim}; --n-steps must divide by sims x N)")
     parser.add_argument("--backend", choices=["auto", *JUDGE_BACKENDS], default=defaults.backend,
                         help="judge backend (auto: the ViT when ros_ws/models has its checkpoint, else the rules)")
     parser.add_argument("--core", choices=CORES, default=defaults.core,
@@ -253,6 +256,9 @@ def register(subparsers) -> None:
     experiment.add_argument("--episodes", type=int, default=paper.episodes, help=f"evaluation episodes per policy (default {paper.episodes})")
     experiment.add_argument("--parallel", type=int, default=paper.parallel, help="training processes at a time")
     experiment.add_argument("--sims", type=int, default=paper.sims, help="simulators per training process")
+    experiment.add_argument("--envs-per-sim", type=int, default=paper.envs_per_sim, metavar="N",
+                            help="environments each training simulator steps, commanded in one message per step "
+                                 f"(default {paper.envs_per_sim}; 4 trained about 1.5x faster than 1 in road bench train)")
     experiment.add_argument("--core", choices=CORES, default=paper.core,
                             help=f"simulation core (default {paper.core}); a rerun may change it, its runs resume on the new one")
     experiment.add_argument("--backend", choices=["auto", *JUDGE_BACKENDS], default=paper.backend,

@@ -27,7 +27,8 @@ def _domain_env() -> dict:
 
 
 class SimulatorProcesses:
-    """``count`` sim nodes, each in its own process and namespace; stopped on exit."""
+    """``count`` sim nodes, each in its own process and namespace, each stepping ``config.envs_per_sim``
+    environments; stopped on exit."""
 
     def __init__(self, config: TrainConfig, run_name: str, count: int, extra_params: dict | None = None):
         from road.graph import NodeSpec
@@ -44,6 +45,7 @@ class SimulatorProcesses:
                       "density": config.density, "duration": config.duration, "ego_origin": config.ego_origin,
                       "turn_signals": config.turn_signals, "seed_pool": config.seed_pool,
                       "seed_pool_start": config.seed_pool_start, "run_id": f"{run_name}.sim{index}", "frame_every": 0,
+                      "envs": config.envs_per_sim,
                       **(extra_params or {})}
             spec = NodeSpec("sim", "road_sim", namespace, params)
             self.processes.append(start_node_process(spec, env=_domain_env(), stdout=subprocess.DEVNULL,
@@ -104,7 +106,8 @@ def build_graph_env(config: TrainConfig, namespaces: list[str], stack: ExitStack
         judges.append(judge)
     env = GraphVecEnv(config.scenario, namespaces, config.reward_config(reward_mode),
                       verdict_timeout_s=config.verdict_timeout_s, context=context, extra_nodes=judges,
-                      first_episodes=first_episodes, health_check=health_check, turn_signals=config.turn_signals)
+                      first_episodes=first_episodes, health_check=health_check, turn_signals=config.turn_signals,
+                      envs_per_sim=config.envs_per_sim)
     stack.callback(env.close)
     return env, backend
 

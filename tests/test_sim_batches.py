@@ -160,3 +160,30 @@ def test_ppo_learns_through_two_simulators_of_two_environments_each(ros_context)
         env.close()
         for sim in sims:
             sim.destroy_node()
+
+
+def test_plans_play_through_a_batched_simulator(ros_context):
+    """The plan action over a simulator of two environments: each plan-level step is one whole
+    episode of its environment, played hold-then-FASTER while the other environment's steps share
+    its batches."""
+    from road_policy_node.graph_env import scenario_action_names
+    from road_policy_node.plans import PlanVecEnv
+
+    names = scenario_action_names("intersection")
+    sim = batch_sim(ros_context, "/plan_batch", envs=2)
+    inner = GraphVecEnv("intersection", ["/plan_batch"], RewardConfig(mode="baseline"), context=ros_context,
+                        extra_nodes=[sim], envs_per_sim=2)
+    env = PlanVecEnv(inner, max_hold=3, gamma=0.99, action_names=names)
+    try:
+        env.reset()
+        for holds in ([0, 3], [2, 1]):
+            env.step_async(np.array(holds))
+            _, _, dones, infos = env.step_wait()
+            assert dones.all()
+            for j, (hold, info) in enumerate(zip(holds, infos)):
+                assert info["plan_hold"] == hold and info["outcome"] is not None
+                assert info["plan_decisions"] == info["sim_step"], f"environment {j} played its whole episode"
+        assert [session.episode for session in sim.sessions] == [2, 2]  # two episodes each, then the next reset
+    finally:
+        env.close()
+        sim.destroy_node()

@@ -243,7 +243,9 @@ def test_topic_tools_see_a_launched_multi_process_graph_which_stops_on_sigterm(t
                          diagnostics.stdout, re.MULTILINE), diagnostics.stdout
         assert "    rejected: 0" in diagnostics.stdout
 
-        hz = run_tool("topic", "hz", "/road/sim/observation", "--duration", "3")
+        # 10 s, not 3: a fresh-clone run beside two trainers (load about 4 on 2 cores) once saw no
+        # observation in 3 s (a crash's verdict wait and the next reset at that load); alone it passed 4 of 4.
+        hz = run_tool("topic", "hz", "/road/sim/observation", "--duration", "10")
         assert "average rate:" in hz.stdout
         node_pids = [int(pid) for pid in subprocess.run(["pgrep", "-P", str(launcher.pid)], capture_output=True,
                                                         text=True).stdout.split()]

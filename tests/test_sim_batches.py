@@ -187,3 +187,22 @@ def test_plans_play_through_a_batched_simulator(ros_context):
     finally:
         env.close()
         sim.destroy_node()
+
+
+def test_a_single_command_names_its_environment_and_gets_a_single_answer(probed_sim):
+    sim, probe, executor, _ = probed_sim
+    observations = probe.received[topics.OBSERVATION.name]
+    probe.send(command="reset", episode=3, step=0, env=1)
+    assert spin_until(executor, lambda: len(observations) == 1)
+    answer = probe.payloads(topics.OBSERVATION)[-1]
+    assert (answer["env"], answer["episode"], answer["step"]) == (1, 3, 0)
+    assert sim.sessions[1].episode == 3 and sim.sessions[0].episode == -1
+    assert not probe.received[topics.OBSERVATION_BATCH.name], "a single command is not answered in a batch"
+
+    def counts():
+        found = probe.diagnostics("/road_sim", "/road/policy/action")
+        return found[-1] if found else None
+
+    probe.send(command="step", episode=3, step=0, action=1, env=2)
+    assert spin_until(executor, lambda: counts() and counts()["rejected"] >= 1)
+    assert counts()["last_rejection"].startswith("$.env: environment 2 does not exist")

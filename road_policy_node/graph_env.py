@@ -346,9 +346,17 @@ class GraphVecEnv(VecEnv):
                               f"discovery of the simulators in {namespaces}")
         self._actions = None
 
+    def _ready(self, indices) -> list[int]:
+        """Those of ``indices`` whose environment has answered its last command, once every link has
+        sent what is queued and resent a lost first reset (once per link, not per environment)."""
+        for link in self.links:
+            link.flush()
+            link.resend_unanswered_first_reset()
+        return [i for i in indices if self.slots[i][0].ready(self.slots[i][1])]
+
     def _wait(self, indices, what: str) -> None:
-        slots = [self.slots[index] for index in indices]
-        self.graph.spin_until(lambda: all([_answered(link, env) for link, env in slots]), self.step_timeout_s, what)
+        indices = list(indices)
+        self.graph.spin_until(lambda: len(self._ready(indices)) == len(indices), self.step_timeout_s, what)
 
     def _flush(self) -> None:
         for link in self.links:
@@ -357,7 +365,6 @@ class GraphVecEnv(VecEnv):
     def reset(self):
         for index, (link, env) in enumerate(self.slots):
             link.send_reset(self._seeds[index], env)
-        self._flush()
         self._wait(range(self.num_envs), "reset")
         self._reset_seeds()
         return np.stack([self.take_reset(index) for index in range(self.num_envs)])
@@ -381,7 +388,6 @@ class GraphVecEnv(VecEnv):
         for index in finished:
             self.send_reset_to(index)
         if finished:
-            self._flush()
             self._wait(finished, "reset")
             for index in finished:
                 observations[index] = self.take_reset(index)
@@ -404,12 +410,12 @@ class GraphVecEnv(VecEnv):
     def wait_for_any(self, indices: list[int]) -> list[int]:
         """Those of ``indices`` whose environment has answered its last command (at least one),
         once the queued commands are sent."""
-        self._flush()
-        slots = self.slots
-        if not any(slots[i][0].ready(slots[i][1]) for i in indices):
-            self.graph.spin_until(lambda: any([_answered(*slots[i]) for i in indices]), self.step_timeout_s,
-                                  f"step of any of {sorted({slots[i][0].namespace for i in indices})}")
-        return [i for i in indices if slots[i][0].ready(slots[i][1])]
+        ready = self._ready(indices)
+        if not ready:
+            self.graph.spin_until(lambda: bool(self._ready(indices)), self.step_timeout_s,
+                                  f"step of any of {sorted({self.slots[i][0].namespace for i in indices})}")
+            ready = self._ready(indices)
+        return ready
 
     def take_step(self, index: int) -> tuple[np.ndarray, float, bool, bool, dict]:
         """The answer to a step: (observation, reward, terminated, truncated, info), as ``step_wait``

@@ -39,8 +39,8 @@ from rosgraph_msgs.msg import Clock
 
 from msgs_json import codec, topics
 from road_runtime.publisher_identity import PublisherDirectory, Sender
-from road_runtime.ros_support import MessageGate, declare_strict, image_message, stamp_dict
-from road_sim_node.session import EPISODE_DURATION_S, SimConfig, SimSession, StepResult
+from road_runtime.ros_support import MessageGate, declare_strict, image_message
+from road_sim_node.session import EPISODE_DURATION_S, SimConfig, SimSession, StepResult, ns_stamp
 
 MAX_ENVS = 16
 """Most environments one simulator steps (road/action_batch's limit)."""
@@ -230,9 +230,8 @@ class SimNode(Node):
         the node: the judge finds a collision's frame by its stamp, whichever environment drew it."""
         if self.get_parameter("use_sim_time").value:
             return self.session.sim_stamp()
-        now_ns = max(self.get_clock().now().nanoseconds, self._last_stamp_ns + 1)
-        self._last_stamp_ns = now_ns
-        return {"sec": now_ns // 1_000_000_000, "nanosec": now_ns % 1_000_000_000}
+        self._last_stamp_ns = max(self.get_clock().now().nanoseconds, self._last_stamp_ns + 1)
+        return ns_stamp(self._last_stamp_ns)
 
     def _observation(self, result: StepResult, command: dict) -> dict:
         return result.observation if "env" not in command and len(self.sessions) == 1 else {

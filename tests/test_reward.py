@@ -67,3 +67,27 @@ def test_an_experiments_lambda_reaches_the_reward_its_training_runs_use(tmp_path
     assert reward_terms(terms(crashed=True), "crash", 1.0, config.reward_config("baseline"))["crash"] == -20.0
     baseline = _train_command(ExperimentConfig(responsibility_weight=2.0), "baseline", 3, 1000, tmp_path / "run")
     assert "--lambda" not in baseline  # the baseline ignores lambda: its runs are shared across lambdas
+
+
+def test_an_experiment_checks_its_runs_settings_as_the_runs_will_read_them(tmp_path):
+    """ExperimentConfig.validate checks the training fields through TrainConfig: the config it checks
+    is the one each run's `road policy train` command parses to, and a bad one is refused by name."""
+    from dataclasses import asdict, fields
+
+    from road.cli import build_parser
+    from road.experiment import ExperimentConfig, _train_command
+    from road_policy_node.train import TrainConfig
+
+    experiment = ExperimentConfig(core="vector", action="plan", plan_start_seeds=100, envs_per_sim=4, n_steps=512,
+                                  turn_signals=True, ego_origin="random", responsibility_weight=2.0)
+    experiment.validate()
+    command = _train_command(experiment, "road", 3, experiment.steps, tmp_path / "run")
+    args = build_parser().parse_args(command[command.index("policy"):])
+    names = {f.name for f in fields(TrainConfig)}
+    parsed = TrainConfig(**{k: v for k, v in vars(args).items() if k in names})
+    checked = asdict(experiment.train_config("road", seed=3))
+    assert {k: v for k, v in asdict(parsed).items() if k != "kg_uri"} == {k: v for k, v in checked.items() if k != "kg_uri"}
+    for bad, field in ((dict(core="warp"), "core"), (dict(n_steps=510, envs_per_sim=4), "n_steps"),
+                       (dict(plan_start_seeds=10), "plan_start_seeds"), (dict(eval_seed=-1), "eval_seed")):
+        with pytest.raises(ValueError, match=f"^{field}="):
+            ExperimentConfig(**bad).validate()

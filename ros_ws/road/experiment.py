@@ -18,7 +18,7 @@ import os
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 
 from road_policy_node.reward import REWARD_MODES
@@ -137,26 +137,27 @@ class ExperimentConfig:
     """Base seed of the validation episodes that pick the shipped seed (apart from the evaluation's)."""
 
     def validate(self) -> None:
-        from road_policy_node.plans import ACTIONS
-        from road_sim_node.session import check_fields, duration_check, ego_origin_check
+        """ValueError naming the first field out of its range: the experiment's own fields here,
+        the ones it hands every run through ``TrainConfig.validate`` (one place for those)."""
+        from road_sim_node.session import check_fields
 
         checks = [
             (self.seeds >= 1, "seeds", ">= 1"), (self.steps >= 1, "steps", ">= 1"),
             (self.max_steps >= self.steps, "max_steps", f">= steps ({self.steps})"),
             (self.step_increment >= 1, "step_increment", ">= 1"), (self.episodes >= 1, "episodes", ">= 1"),
             (self.parallel >= 1, "parallel", ">= 1"),
-            (0.0 < self.responsibility_weight <= 10.0, "responsibility_weight", "in (0, 10]"), (1 <= self.sims <= 16, "sims", "in [1, 16]"),
-            (1 <= self.envs_per_sim <= 16, "envs_per_sim", "in [1, 16]"),
-            (self.n_steps >= 2 and self.n_steps % (self.sims * self.envs_per_sim) == 0, "n_steps",
-             f">= 2 and divisible by sims x envs_per_sim ({self.sims * self.envs_per_sim})"),
-            (self.seed_pool >= 0 and self.seed_pool_start >= 0 and self.eval_seed >= 0, "seed_pool", "seeds >= 0"),
-            duration_check(self),
-            ego_origin_check(self),
-            (self.action in ACTIONS, "action", f"one of {ACTIONS}"), (1 <= self.max_hold <= 10, "max_hold", "in [1, 10]"),
-            (self.plan_start_seeds == 0 or (self.action == "plan" and self.plan_start_seeds <= (self.seed_pool or 100_000)),
-             "plan_start_seeds", "0, or with action plan at most the seed pool"),
+            (self.eval_seed >= 0 and self.validation_seed >= 0, "eval_seed", "eval_seed and validation_seed >= 0"),
         ]
         check_fields(self, checks)
+        self.train_config("road", seed=0).validate()
+
+    def train_config(self, reward: str, seed: int):
+        """The TrainConfig of one run of this experiment (round one's budget)."""
+        from road_policy_node.train import TrainConfig
+
+        names = {f.name for f in fields(TrainConfig)} & {f.name for f in fields(ExperimentConfig)}
+        return TrainConfig(**{name: getattr(self, name) for name in names}, reward=reward, seed=seed,
+                           total_steps=self.steps)
 
 
 def _kg_uri(config: ExperimentConfig) -> str:

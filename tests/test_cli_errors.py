@@ -77,3 +77,12 @@ def test_bad_input_ends_in_one_line_with_status_2(command, expected, bad_files, 
     assert status == 2, err
     assert "Traceback" not in err
     assert len(lines) == 1 and expected in lines[0], err
+
+
+def test_a_cut_error_line_says_what_it_leaves_out():
+    from road.cli import ONE_LINE_CHARS, one_line
+
+    assert one_line(ValueError("x" * (ONE_LINE_CHARS + 7))) == "x" * ONE_LINE_CHARS + "... (7 more characters)"
+    assert one_line(RuntimeError("2 runs failed\n  a\n\n  b")) == (
+        "2 runs failed (2 more lines; ROAD_DEBUG=1 shows the whole error)")
+    assert one_line(ValueError("plain")) == "plain"

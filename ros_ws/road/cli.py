@@ -289,7 +289,15 @@ def one_line(exc: BaseException) -> str:
         return "the input is nested too deeply to read"
     lines = [line.strip() for line in str(exc).splitlines() if line.strip()]
     text = lines[0] if lines else type(exc).__name__
-    return text if len(text) <= 500 else text[:500] + "..."
+    if len(text) > ONE_LINE_CHARS:  # e.g. a payload echoed back: say how much is not shown
+        text = f"{text[:ONE_LINE_CHARS]}... ({len(text) - ONE_LINE_CHARS} more characters)"
+    if len(lines) > 1:
+        text += f" ({len(lines) - 1} more lines; ROAD_DEBUG=1 shows the whole error)"
+    return text
+
+
+ONE_LINE_CHARS = 500
+"""Longest error text shown before it is cut (with a count of what was cut)."""
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -83,7 +83,7 @@ def _run_parallel(commands: list[tuple[str, list[str], Path]], parallel: int, ph
         progress.close()
         stop_children((proc for _, proc, _ in running), grace_s=10)
     if failures:
-        raise RuntimeError("some runs failed:\n  " + "\n  ".join(failures))
+        raise RuntimeError(f"{len(failures)} of the runs failed: " + "; ".join(failures))
 
 
 @dataclass

@@ -132,7 +132,7 @@ class SimNode(Node):
         result = self._apply(command, "$", topics.ACTION.name)
         if result is not None:
             self._publish_events(result)
-            self.gate.publish(self.observation_pub, topics.OBSERVATION, self._observation(result, command))
+            self.gate.publish(self.observation_pub, topics.OBSERVATION, self._named(result.observation, command))
             self._publish_end(result, command)
 
     def on_action_batch(self, batch: dict, sender: Sender) -> None:
@@ -156,7 +156,7 @@ class SimNode(Node):
             self._publish_events(result)
         if applied:
             self.gate.publish(self.observation_batch_pub, topics.OBSERVATION_BATCH, {"observations": [
-                codec.stamped(topics.OBSERVATION.schema, self._observation(result, command)) for command, result in applied]})
+                codec.stamped(topics.OBSERVATION.schema, self._named(result.observation, command)) for command, result in applied]})
         for command, result in applied:
             self._publish_end(result, command)
 
@@ -233,9 +233,13 @@ class SimNode(Node):
         self._last_stamp_ns = max(self.get_clock().now().nanoseconds, self._last_stamp_ns + 1)
         return ns_stamp(self._last_stamp_ns)
 
-    def _observation(self, result: StepResult, command: dict) -> dict:
-        return result.observation if "env" not in command and len(self.sessions) == 1 else {
-            **result.observation, "env": command.get("env", 0)}
+    def _named(self, payload: dict, command: dict) -> dict:
+        """``payload`` naming the environment that played ``command``, wherever one could ask which:
+        a simulator of several environments, or a command that named its own (the answer mirrors it)."""
+        if "env" not in command and len(self.sessions) == 1:
+            return payload
+        return {**payload, "env": command.get("env", 0)}
+
 
     def _publish_events(self, result: StepResult) -> None:
         """/clock (one environment only), the frame and the collision event: what comes before the observation."""
@@ -253,8 +257,7 @@ class SimNode(Node):
 
     def _publish_end(self, result: StepResult, command: dict) -> None:
         if result.episode_end is not None:
-            end = result.episode_end if len(self.sessions) == 1 else {**result.episode_end, "env": command.get("env", 0)}
-            self.gate.publish(self.episode_pub, topics.EPISODE, end)
+            self.gate.publish(self.episode_pub, topics.EPISODE, self._named(result.episode_end, command))
 
 
 def main(args=None) -> int:

@@ -206,3 +206,42 @@ def test_a_single_command_names_its_environment_and_gets_a_single_answer(probed_
     probe.send(command="step", episode=3, step=0, action=1, env=2)
     assert spin_until(executor, lambda: counts() and counts()["rejected"] >= 1)
     assert counts()["last_rejection"].startswith("$.env: environment 2 does not exist")
+
+
+def test_a_command_that_names_its_environment_gets_answers_that_name_it(ros_context):
+    """On a one-environment simulator the answers to a `road/action` carry `env` exactly when the
+    command did: its observation and, when its step ends the episode, the episode end too."""
+    sim = batch_sim(ros_context, "/named", envs=1)
+    probe = Probe(ros_context, watch=(topics.OBSERVATION, topics.EPISODE), namespace="/named")
+    action_pub = probe.create_publisher(String, topics.ACTION.name, qos(topics.ACTION))
+    executor = make_executor(ros_context)
+    executor.add_node(sim)
+    executor.add_node(probe)
+    sent = 0
+
+    def send(episode: int, command: str, step: int, extra: dict) -> None:
+        nonlocal sent
+        action_pub.publish(String(data=codec.encode(topics.ACTION.schema, codec.stamped(topics.ACTION.schema, {
+            "command": command, "episode": episode, "step": step, "seed": None, "action": 2, **extra}))))
+        sent += 1
+        assert spin_until(executor, lambda: len(probe.payloads(topics.OBSERVATION)) == sent), "no answer"
+
+    def ended(observation: dict) -> bool:
+        return observation["terminated"] or observation["truncated"]
+
+    try:
+        assert spin_until(executor, lambda: action_pub.get_subscription_count() > 0)
+        for episode, extra in enumerate(({}, {"env": 0})):
+            send(episode, "reset", 0, extra)
+            step = 0
+            while not ended(probe.payloads(topics.OBSERVATION)[-1]) and step < 40:  # FASTER until it ends
+                send(episode, "step", step, extra)
+                step += 1
+            assert spin_until(executor, lambda: len(probe.payloads(topics.EPISODE)) == episode + 1), "no episode end"
+            answers = [o for o in probe.payloads(topics.OBSERVATION) if o["episode"] == episode]
+            end = probe.payloads(topics.EPISODE)[-1]
+            assert all(o.get("env") == extra.get("env") for o in answers) and end.get("env") == extra.get("env"), end
+    finally:
+        executor.shutdown()
+        probe.destroy_node()
+        sim.destroy_node()

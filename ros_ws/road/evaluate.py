@@ -8,6 +8,7 @@ Each simulator runs its own quota of episodes, so short episodes are not over-re
 from __future__ import annotations
 
 import json
+import os
 from contextlib import ExitStack
 from dataclasses import dataclass, field
 
@@ -121,7 +122,8 @@ def evaluate(policy: str, scenario: str, episodes: int, seed: int = 1000, sims: 
     if actor.loaded is not None:
         result.policy_timesteps = actor.loaded.metadata.get("timesteps")
     with ExitStack() as stack:
-        processes = stack.enter_context(SimulatorProcesses(config, f"eval_{scenario}_{seed}", sims))
+        # The pid keeps two evaluations on one machine (and ROS domain) apart, as training's run names do.
+        processes = stack.enter_context(SimulatorProcesses(config, f"eval_{scenario}_{seed}_{os.getpid()}", sims))
         env, result.judge_backend = build_graph_env(config, processes.namespaces, stack, "road",
                                                     health_check=processes.check)
         if actor.scripted:

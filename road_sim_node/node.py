@@ -240,7 +240,6 @@ class SimNode(Node):
             return payload
         return {**payload, "env": command.get("env", 0)}
 
-
     def _publish_events(self, result: StepResult) -> None:
         """/clock (one environment only), the frame and the collision event: what comes before the observation."""
         for note in result.notes:

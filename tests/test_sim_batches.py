@@ -213,7 +213,6 @@ def test_a_command_that_names_its_environment_gets_answers_that_name_it(ros_cont
     command did: its observation and, when its step ends the episode, the episode end too."""
     sim = batch_sim(ros_context, "/named", envs=1)
     probe = Probe(ros_context, watch=(topics.OBSERVATION, topics.EPISODE), namespace="/named")
-    action_pub = probe.create_publisher(String, topics.ACTION.name, qos(topics.ACTION))
     executor = make_executor(ros_context)
     executor.add_node(sim)
     executor.add_node(probe)
@@ -221,8 +220,7 @@ def test_a_command_that_names_its_environment_gets_answers_that_name_it(ros_cont
 
     def send(episode: int, command: str, step: int, extra: dict) -> None:
         nonlocal sent
-        action_pub.publish(String(data=codec.encode(topics.ACTION.schema, codec.stamped(topics.ACTION.schema, {
-            "command": command, "episode": episode, "step": step, "seed": None, "action": 2, **extra}))))
+        probe.send(command=command, episode=episode, step=step, action=2, **extra)
         sent += 1
         assert spin_until(executor, lambda: len(probe.payloads(topics.OBSERVATION)) == sent), "no answer"
 
@@ -230,7 +228,7 @@ def test_a_command_that_names_its_environment_gets_answers_that_name_it(ros_cont
         return observation["terminated"] or observation["truncated"]
 
     try:
-        assert spin_until(executor, lambda: action_pub.get_subscription_count() > 0)
+        assert spin_until(executor, lambda: probe.action_pub.get_subscription_count() > 0)
         for episode, extra in enumerate(({}, {"env": 0})):
             send(episode, "reset", 0, extra)
             step = 0

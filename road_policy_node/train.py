@@ -37,6 +37,9 @@ class TrainConfig:
     responsibility_weight: float = 1.0
     """lambda of ROAD's crash penalty ``lambda * P_baseline * ratio`` (RewardConfig; the baseline
     ignores it). Above 1 a primary crash costs ROAD more than the baseline's uniform penalty."""
+    arrival_reward: float = 40.0
+    """Reward on reaching the destination (RewardConfig.arrival; Table 3's is 40). Both rewards
+    get it, so a crash forfeits it alike under both: an ablation knob for that."""
     total_steps: int = 20_000
     """Environment steps to train for, across all simulators."""
     seed: int = 0
@@ -115,6 +118,7 @@ class TrainConfig:
             (self.scenario in SCENARIOS, "scenario", f"one of {SCENARIOS}"),
             (self.reward in REWARD_MODES, "reward", f"one of {REWARD_MODES}"),
             (0.0 < self.responsibility_weight <= 10.0, "responsibility_weight", "in (0, 10]"),
+            (0.0 <= self.arrival_reward <= 1000.0, "arrival_reward", "in [0, 1000]"),
             (self.policy_net in POLICY_NETS, "policy_net", f"one of {POLICY_NETS}"),
             (self.backend in ("auto", *JUDGE_BACKENDS), "backend", f"one of {('auto', *JUDGE_BACKENDS)}"),
             (self.core in CORES, "core", f"one of {CORES}"),
@@ -153,7 +157,8 @@ class TrainConfig:
         """The reward this run learns from (``mode`` overrides ``reward``: evaluation always asks the judge)."""
         from road_policy_node.reward import RewardConfig
 
-        return RewardConfig(mode=mode or self.reward, responsibility_weight=self.responsibility_weight)
+        return RewardConfig(mode=mode or self.reward, responsibility_weight=self.responsibility_weight,
+                            arrival=self.arrival_reward)
 
 
 FIELDS_BEFORE_THEY_EXISTED = {"policy_net": "mlp", "share_extractor": True}
@@ -328,7 +333,7 @@ def plan_start_outcomes(config: TrainConfig, out: Path, progress: bool = True):
     seeds = list(range(config.seed_pool_start, config.seed_pool_start + config.plan_start_seeds))
     # What the returns depend on: a table replayed for other settings is replayed again, not reused
     # (without a checkpoint a run directory may be started again with another configuration).
-    settings = {name: getattr(config, name) for name in ("scenario", "reward", "responsibility_weight", "gamma", "max_hold",
+    settings = {name: getattr(config, name) for name in ("scenario", "reward", "responsibility_weight", "arrival_reward", "gamma", "max_hold",
                                                          "density", "duration", "ego_origin", "turn_signals")}
     if path.exists():
         outcomes = load_outcomes(path)
@@ -451,7 +456,8 @@ def train(config: TrainConfig, out: Path, open_env, command: str = "") -> Path:
         "scenario": config.scenario, "reward": config.reward, "seed": config.seed,
         "timesteps": int(model.num_timesteps), "judge_backend": backend, "judge_fallbacks": fallbacks,
         "command": command, "duration": config.duration, "ego_origin": config.ego_origin,
-        "responsibility_weight": config.responsibility_weight, "turn_signals": config.turn_signals,
+        "responsibility_weight": config.responsibility_weight, "arrival_reward": config.arrival_reward,
+        "turn_signals": config.turn_signals,
         "action": config.action, "max_hold": config.max_hold,
     })
     atomic.write_json(out / "manifest.json", {"policy": policy_path.name, "sha256": digest, "command": command,

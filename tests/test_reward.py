@@ -79,7 +79,7 @@ def test_an_experiment_checks_its_runs_settings_as_the_runs_will_read_them(tmp_p
     from road_policy_node.train import TrainConfig
 
     experiment = ExperimentConfig(core="vector", action="plan", plan_start_seeds=100, envs_per_sim=4, n_steps=512,
-                                  turn_signals=True, ego_origin="random", responsibility_weight=2.0)
+                                  turn_signals=True, ego_origin="random", responsibility_weight=2.0, arrival_reward=10.0)
     experiment.validate()
     command = _train_command(experiment, "road", 3, experiment.steps, tmp_path / "run")
     args = build_parser().parse_args(command[command.index("policy"):])
@@ -88,6 +88,26 @@ def test_an_experiment_checks_its_runs_settings_as_the_runs_will_read_them(tmp_p
     checked = asdict(experiment.train_config("road", seed=3))
     assert {k: v for k, v in asdict(parsed).items() if k != "kg_uri"} == {k: v for k, v in checked.items() if k != "kg_uri"}
     for bad, field in ((dict(core="warp"), "core"), (dict(n_steps=510, envs_per_sim=4), "n_steps"),
-                       (dict(plan_start_seeds=10), "plan_start_seeds"), (dict(eval_seed=-1), "eval_seed")):
+                       (dict(plan_start_seeds=10), "plan_start_seeds"), (dict(eval_seed=-1), "eval_seed"),
+                       (dict(arrival_reward=-5.0), "arrival_reward")):
         with pytest.raises(ValueError, match=f"^{field}="):
             ExperimentConfig(**bad).validate()
+
+
+@pytest.mark.parametrize("reward", ["road", "baseline"])
+def test_an_experiments_arrival_reward_reaches_both_rewards_and_only_a_changed_one_is_passed(tmp_path, reward):
+    """`road experiment --arrival-reward 10` -> each run's `road policy train --arrival-reward 10`, ROAD's
+    and the baseline's alike (a crash forfeits it under both) -> RewardConfig(arrival=10)."""
+    from dataclasses import fields
+
+    from road.cli import build_parser
+    from road.experiment import ExperimentConfig, _train_command
+    from road_policy_node.train import TrainConfig
+
+    command = _train_command(ExperimentConfig(arrival_reward=10.0), reward, 0, 1000, tmp_path / "run")
+    args = build_parser().parse_args(command[command.index("policy"):])
+    names = {f.name for f in fields(TrainConfig)}
+    config = TrainConfig(**{k: v for k, v in vars(args).items() if k in names})
+    assert reward_terms(terms(arrived=True), "arrival", None, config.reward_config())["arrival"] == 10.0
+    # The paper's 40 is not spelled out, so the runs of earlier experiments keep their commands.
+    assert "--arrival-reward" not in _train_command(ExperimentConfig(), reward, 0, 1000, tmp_path / "run")

@@ -23,6 +23,8 @@ PLAN_START_HELP = ("--action plan: before PPO, replay every plan on the pool's f
                    "(default 0: PPO from scratch; 2000 as the probe that beat always FASTER)")
 LAMBDA_HELP = ("lambda of ROAD's crash penalty lambda * P_baseline * liability ratio (default 1; the baseline reward "
                "ignores it): above 1 a crash the ego is to blame for costs ROAD more than the baseline's penalty")
+ARRIVAL_HELP = ("reward on reaching the destination, under both rewards (default 40, Table 3's): a crash forfeits it "
+                "alike under ROAD and the baseline, so a smaller one lets the penalty they differ by weigh more")
 
 
 def _train_args(parser) -> None:
@@ -34,6 +36,7 @@ def _train_args(parser) -> None:
                         help="road: crash penalty scaled by the judge's liability ratio; baseline: uniform")
     parser.add_argument("--lambda", dest="responsibility_weight", metavar="LAMBDA", type=float, default=defaults.responsibility_weight,
                         help=LAMBDA_HELP)
+    parser.add_argument("--arrival-reward", type=float, default=defaults.arrival_reward, help=ARRIVAL_HELP)
     parser.add_argument("--total-steps", type=int, default=defaults.total_steps, help=f"(default {defaults.total_steps})")
     parser.add_argument("--seed", type=int, default=defaults.seed)
     parser.add_argument("--shared-extractor", dest="share_extractor", action="store_true",
@@ -274,6 +277,8 @@ def register(subparsers) -> None:
                             help=DURATION_HELP + "; an ablation: Table 3 has none")
     experiment.add_argument("--lambda", dest="responsibility_weight", metavar="LAMBDA", type=float, default=paper.responsibility_weight,
                             help=LAMBDA_HELP + "; an ablation: the paper's is 1")
+    experiment.add_argument("--arrival-reward", type=float, default=paper.arrival_reward,
+                            help=ARRIVAL_HELP + "; an ablation: the paper's is 40")
     experiment.add_argument("--ego-origin", choices=EGO_ORIGINS, default=paper.ego_origin,
                             help=EGO_ORIGIN_HELP + " in training and evaluation; an ablation: the paper's ego is on the minor road")
     experiment.add_argument("--turn-signals", action="store_true", help=TURN_SIGNALS_HELP + " (an ablation)")

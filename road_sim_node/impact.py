@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from highway_env import utils
+from highway_env.road.lane import StraightLane
 
 from road_sim_node import geometry
 
@@ -55,11 +56,28 @@ class Impact:
 
 @dataclass
 class FrameObserver:
+    """Watches every simulation frame; books what it saw into per-vehicle records when asked.
+
+    A frame costs a snapshot (the vector core hands its state matrix over in one copy) and the
+    checks that cannot wait: the ego's progress, a new vehicle's origin and route (highway-env pops
+    routes as vehicles drive them), who had crashed before (the partner is the vehicle that crashes
+    with the ego) and the ego's impact. The records (tracks, lanes, conflict-zone entries) are
+    booked from the snapshots only when someone reads ``records``: at an impact, for a drawn frame,
+    for the behaviour figures. Most training steps read none, and the bookkeeping was a sixth of a
+    vector-core step. Booked late or at once, the records are the same.
+    """
+
     env: object
     track_frames: int
-    records: dict = field(default_factory=dict)
+    _records: dict = field(default_factory=dict)
     """vehicle -> VehicleRecord. Keyed by the object, not id(): the staging and highway-env remove
     vehicles mid-episode, and a new vehicle could reuse a dead one's id() and inherit its record."""
+    _unbooked: list = field(default_factory=list)
+    """Frames seen but not yet booked into the records: (frame, vehicles, states, lanes), where
+    states are (x, y, heading, speed) rows and lanes lane indexes (or, from the vector core, lane
+    rows with the ``lane_indexes`` that name them)."""
+    _seen_vehicles: object = None
+    """The vehicle list of the last snapshot: a frame with another one may bring new vehicles."""
     crashed_before: set = field(default_factory=set)
     impact: Impact | None = None
     impact_scene: list | None = None
@@ -73,10 +91,12 @@ class FrameObserver:
     _in_zone_of: dict = field(default_factory=dict)
     """lane index -> whether it lies in a conflict zone (a function of the lane alone)."""
     seconds: float = 0.0
-    """Time spent in :meth:`on_frame` so far (the session reports it as impact capture)."""
+    """Time spent observing so far, frames and booking (the session reports it as impact capture)."""
 
     def start_episode(self) -> None:
-        self.records.clear()
+        self._records.clear()
+        self._unbooked.clear()
+        self._seen_vehicles = None
         self.crashed_before.clear()
         self.impact = None
         self.impact_scene = None
@@ -89,11 +109,20 @@ class FrameObserver:
             self._record(vehicle)
 
     @property
+    def records(self) -> dict:
+        """vehicle -> VehicleRecord, booked up to the last frame."""
+        if self._unbooked:
+            started = time.perf_counter()
+            self._book()
+            self.seconds += time.perf_counter() - started
+        return self._records
+
+    @property
     def time_s(self) -> float:
         return self.frame / self.env.config["simulation_frequency"]
 
     def _record(self, vehicle, vehicle_id: int | None = None) -> VehicleRecord:
-        record = self.records.get(vehicle)
+        record = self._records.get(vehicle)
         if record is None:
             if vehicle_id is None:
                 vehicle_id, self.next_id = self.next_id, self.next_id + 1
@@ -103,7 +132,7 @@ class FrameObserver:
             destination = geometry.arm(scenario, route[-1][1]) if route else None
             record = VehicleRecord(vehicle_id, origin, destination, deque(maxlen=self.track_frames),
                                    first_seen_s=self.time_s)
-            self.records[vehicle] = record
+            self._records[vehicle] = record
             record.track.append(self._state(vehicle))
         return record
 
@@ -120,41 +149,68 @@ class FrameObserver:
 
     def _observe_frame(self) -> None:
         self.frame += 1
-        now = self.time_s
-        records, in_zone_of = self.records, self._in_zone_of
-        vehicles = self.env.road.vehicles
-        for vehicle in vehicles:
-            record = records.get(vehicle) or self._record(vehicle)
-            x, y = vehicle.position.tolist()  # one call for both coordinates, Python floats
-            record.track.append((float(x), float(y), float(vehicle.heading), float(vehicle.speed)))
-            lane_index = vehicle.lane_index
-            previous = record.lane_index
-            if previous is not lane_index and previous != lane_index:
-                if previous is not None and previous[:2] == lane_index[:2]:
-                    record.lane_change_from, record.lane_change_at_s = previous, now
-                record.lane_history.append((tuple(lane_index), now if previous is not None else record.first_seen_s))
-            record.lane_index = lane_index
-            in_zone = in_zone_of.get(lane_index)
-            if in_zone is None:
-                in_zone = in_zone_of[lane_index] = geometry.region(self.env.SCENARIO, lane_index) in CONFLICT_REGIONS
-            if in_zone:
-                if record.entered_conflict_zone_s is None:
-                    record.entered_conflict_zone_s = now
-            else:
-                record.entered_conflict_zone_s = None
+        road = self.env.road
+        vehicles = road.vehicles
+        snapshot = road.frame_states() if hasattr(road, "frame_states") else None
+        if snapshot is None:
+            seen = tuple(vehicles)
+            states = [(*vehicle.position.tolist(), float(vehicle.heading), float(vehicle.speed)) for vehicle in seen]
+            lanes = [vehicle.lane_index for vehicle in seen]
+        else:
+            seen, states, lanes = snapshot
+        if seen is not self._seen_vehicles and seen != self._seen_vehicles:
+            # A new vehicle's record is made in the frame it appears, as its origin and route are then.
+            records = self._records
+            for vehicle in seen:
+                if vehicle not in records:
+                    self._record(vehicle)
+            self._seen_vehicles = seen
+        self._unbooked.append((self.frame, seen, states, lanes))
         ego = self.env.vehicle
         self.progress_m += self._forward_speed(ego) / self.env.config["simulation_frequency"]
         if ego.crashed and self.impact is None:
-            self.impact = self._capture_impact(ego, now)
+            self._book()
+            self.impact = self._capture_impact(ego, self.time_s)
             if self.impact is not None:
                 self.impact_scene = [(tuple(record.track), vehicle.LENGTH, vehicle.WIDTH, vehicle is ego)
-                                     for vehicle, record in self.records.items() if vehicle in self.env.road.vehicles]
+                                     for vehicle, record in self._records.items() if vehicle in vehicles]
         self.crashed_before.update([v for v in vehicles if v.crashed])
+
+    def _book(self) -> None:
+        """Book the unbooked frames into the records, in order, as each frame would have."""
+        unbooked, self._unbooked = self._unbooked, []
+        records, in_zone_of = self._records, self._in_zone_of
+        frequency = self.env.config["simulation_frequency"]
+        for frame, vehicles, states, lanes in unbooked:
+            now = frame / frequency
+            if not isinstance(states, list):  # the vector core's (rows x 4) array and its lane rows
+                states, (rows, names) = states.tolist(), lanes
+                lanes = [names[int(row)] for row in rows.tolist()]
+            for vehicle, state, lane_index in zip(vehicles, states, lanes):
+                record = records[vehicle]
+                record.track.append(tuple(state))
+                previous = record.lane_index
+                if previous is not lane_index and previous != lane_index:
+                    if previous is not None and previous[:2] == lane_index[:2]:
+                        record.lane_change_from, record.lane_change_at_s = previous, now
+                    record.lane_history.append((tuple(lane_index), now if previous is not None else record.first_seen_s))
+                record.lane_index = lane_index
+                in_zone = in_zone_of.get(lane_index)
+                if in_zone is None:
+                    in_zone = in_zone_of[lane_index] = geometry.region(self.env.SCENARIO, lane_index) in CONFLICT_REGIONS
+                if in_zone:
+                    if record.entered_conflict_zone_s is None:
+                        record.entered_conflict_zone_s = now
+                else:
+                    record.entered_conflict_zone_s = None
 
     @staticmethod
     def _forward_speed(vehicle) -> float:
-        longitudinal, _ = vehicle.lane.local_coordinates(vehicle.position)
-        return vehicle.speed * math.cos(vehicle.heading - vehicle.lane.heading_at(longitudinal))
+        lane = vehicle.lane
+        if type(lane).heading_at is StraightLane.heading_at:  # the lane's heading, wherever on it
+            return vehicle.speed * math.cos(vehicle.heading - lane.heading)
+        longitudinal, _ = lane.local_coordinates(vehicle.position)
+        return vehicle.speed * math.cos(vehicle.heading - lane.heading_at(longitudinal))
 
     def take_progress(self) -> float:
         progress, self.progress_m = self.progress_m, 0.0

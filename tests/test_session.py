@@ -371,3 +371,32 @@ def test_the_map_is_drawn_at_the_first_reset_not_on_the_first_impact_frame():
     canvas = session.renderer.canvas
     session.reset(1, frame=False)
     assert session.renderer.canvas is canvas  # drawn once per session, not per episode
+
+
+def _records_of_one_episode(scenario: str, core: str, book_every_frame: bool):
+    """Every vehicle's record at the end of one episode, and how many frames were left to book."""
+    session = SimSession(SimConfig(scenario=scenario, core=core, seed=21, frame_every=0, density=1.5))
+    session.reset(0, frame=False)
+    observer = session.env.observer  # a reset makes a new one
+    if book_every_frame:
+        road = session.env.road
+        road.frame_callback = lambda: (observer.on_frame(), observer.records)
+    faster = session.action_names.index("FASTER")
+    unbooked = 0
+    while not session.done:
+        session.step(faster, frame=False)
+        unbooked = max(unbooked, len(observer._unbooked))
+    return [(r.vehicle_id, r.origin, r.destination, list(r.track), r.entered_conflict_zone_s, r.lane_index,
+             r.lane_change_from, r.lane_change_at_s, list(r.lane_history), r.first_seen_s)
+            for r in observer.records.values()], unbooked, session.env.vehicle.crashed
+
+
+@pytest.mark.parametrize("scenario", ["intersection", "roundabout"])
+@pytest.mark.parametrize("core", ["stock", "vector"])
+def test_records_booked_when_read_are_the_records_booked_every_frame(scenario, core):
+    """The observer books its frames into the records only when someone reads them (an impact, a
+    drawn frame): read at the end, the records equal those read after every frame."""
+    late, unbooked, _ = _records_of_one_episode(scenario, core, book_every_frame=False)
+    eager, unbooked_eager, _ = _records_of_one_episode(scenario, core, book_every_frame=True)
+    assert late == eager and len(late) >= 3
+    assert unbooked_eager == 0 and unbooked >= 15  # no one read them in this run until the end

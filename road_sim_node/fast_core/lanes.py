@@ -105,8 +105,7 @@ class FastStraightLane(FastLaneMixin, StraightLane):
         # Same operation order as start + longitudinal * direction + lateral * direction_lateral.
         return np.array([sx + longitudinal * dx + lateral * lx, sy + longitudinal * dy + lateral * ly])
 
-    def heading_at(self, longitudinal: float) -> float:
-        return self.heading
+    # heading_at is StraightLane's own (the lane's heading): the observer recognises it by that.
 
 
 class FastSineLane(FastStraightLane, SineLane):

@@ -266,6 +266,7 @@ class VectorRoadCore(FastRoadCore):
         k.step_frame(self.lane_table.array, state, dt, events)
         self._write_back(state, events)
         self._collide(state, dt)
+        self._stepped_in_matrix = True
 
     def _collide(self, state: np.ndarray, dt: float) -> None:
         """``Road.step``'s collision pass: in the kernel between plain bodies, else all of it, in
@@ -326,6 +327,19 @@ class VectorRoadCore(FastRoadCore):
                 vehicle.history.appendleft(vehicle.create_from(vehicle))
 
     # --- queries -------------------------------------------------------------------------------
+    _stepped_in_matrix = False
+    """Whether the last ``step`` ran on the state matrix (``frame_states`` hands that frame out once)."""
+
+    def frame_states(self):
+        """The frame just stepped, for the observer, in one copy of the state matrix: (vehicles,
+        (x, y, heading, speed) rows, (lane rows as floats, lane indexes by row)). None where the
+        matrix does not hold it (the fast core's loop ran the frame, or the vehicles changed since)."""
+        stepped, self._stepped_in_matrix = self._stepped_in_matrix, False
+        if not stepped or self.vehicles != self._vehicles:
+            return None
+        block = self._state[:, : k.S_LANE + 1].copy()
+        return self._vehicles, block[:, k.S_X: k.S_SPEED + 1], (block[:, k.S_LANE], self.lane_table.indexes)
+
     def synced_state(self) -> np.ndarray:
         """The state matrix of the vehicles as they are now (see ``state_vehicles`` for the rows)."""
         return self._sync()

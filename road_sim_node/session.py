@@ -319,6 +319,11 @@ class SimSession:
         roundabout episodes at the merge; the geometric reading ends none of them.
         """
         ego, network = self.env.vehicle, self.env.road.network
+        lane_index = ego.lane_index
+        # Mostly the closest lane is on a planned road and holds the ego: that answers without
+        # trying every planned lane (a roundabout route has a dozen; it was most of the payloads).
+        if (lane_index[0], lane_index[1]) in self.planned_roads and ego.lane.on_lane(ego.position, margin=self.ROUTE_MARGIN_M):
+            return True
         return any(lane.on_lane(ego.position, margin=self.ROUTE_MARGIN_M)
                    for start, end in self.planned_roads for lane in network.graph[start][end])
 

@@ -29,6 +29,11 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 HOLD, GO = "SLOWER", "FASTER"
 ACTIONS = ("step", "plan")
 """TrainConfig.action: step (one of the map's actions per decision) | plan (a hold length per episode)."""
+START_TARGETS = ("arrivals", "returns")
+"""TrainConfig.plan_start_targets: what the supervised start fits (see :func:`start_targets`)."""
+RETURN_TEMPERATURE = 5.0
+"""[return units] The returns start regresses the plan logits on returns / this: plans whose
+expected returns differ by 5 (a quarter of the crash penalty) differ by e in odds."""
 
 
 def plan_space(max_hold: int) -> spaces.Discrete:
@@ -263,14 +268,26 @@ def replay_plans(env, seeds, max_hold: int, gamma: float, progress: bool = True)
                         liability)
 
 
-def start_targets(outcomes: PlanOutcomes, tie: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
-    """(plan distribution, value) per seed for the supervised start.
+def start_targets(outcomes: PlanOutcomes, kind: str = "arrivals", tie: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+    """(plan distribution, value) per seed for the supervised start of ``kind`` (START_TARGETS).
 
-    Where some plan arrives: uniform over the arriving plans (the probe's chooser; any arrival is
-    what the run's reward pays most for, up to a few tenths from its per-step terms). Where none
-    does: uniform over the plans with the best return under the run's reward, which is where the
-    rewards differ: ROAD's prefers the crash the ego is least to blame for, the baseline's only
-    the one with more progress before it. The value is the target's expected return."""
+    arrivals: where some plan arrives, uniform over the arriving plans (the probe's chooser; any
+    arrival is what the run's reward pays most for, up to a few tenths from its per-step terms);
+    where none does, uniform over the plans with the best return under the run's reward. That is
+    the only place the two rewards differ, so ROAD and the baseline start (nearly) alike: from the
+    west arm some plan arrives on 95 % of the pool's seeds.
+    returns: the Boltzmann distribution over each plan's return under the run's reward
+    (returns / RETURN_TEMPERATURE); :func:`fit_plan_start` then regresses the logits on those
+    returns, so the fitted choice weighs each plan's expected return given the first observation,
+    crash penalties as the reward has them.
+    The value is the target's expected return."""
+    if kind not in START_TARGETS:
+        raise ValueError(f"plan start targets must be one of {START_TARGETS}, got {kind!r}")
+    if kind == "returns":
+        scaled = outcomes.returns / RETURN_TEMPERATURE
+        weights = np.exp(scaled - scaled.max(axis=1, keepdims=True))
+        targets = (weights / weights.sum(axis=1, keepdims=True)).astype(np.float32)
+        return targets, (targets * outcomes.returns).sum(axis=1)
     arrivals = outcomes.arrivals
     best = outcomes.returns >= outcomes.returns.max(axis=1, keepdims=True) - tie
     chosen = np.where(arrivals.any(axis=1, keepdims=True), arrivals, best).astype(np.float32)
@@ -279,33 +296,53 @@ def start_targets(outcomes: PlanOutcomes, tie: float = 1e-6) -> tuple[np.ndarray
 
 
 def fit_plan_start(policy, observations: np.ndarray, targets: np.ndarray, values: np.ndarray, epochs: int = 60,
-                   batch_size: int = 64, learning_rate: float = 1e-3, seed: int = 0) -> dict:
+                   batch_size: int = 64, learning_rate: float = 1e-3, seed: int = 0,
+                   returns: np.ndarray | None = None) -> dict:
     """Fit an SB3 actor-critic ``policy`` to ``targets`` (cross-entropy) and ``values`` (half the
-    squared error), as the probe did: 60 epochs of Adam at 1e-3 in batches of 64. Returns, on all
-    of the data after the fit, the cross-entropy, the value's mean squared error and how often the
-    greedy plan is one the target allows."""
+    squared error), as the probe did: 60 epochs of Adam at 1e-3 in batches of 64.
+
+    With ``returns`` (seeds x plans, under the run's reward: the returns start) the logits are
+    regressed instead on returns / RETURN_TEMPERATURE, both centred (a softmax ignores a shift).
+    Seeds that look alike at their first observation but end differently then average into the
+    expected return of each plan, so the fitted choice is a Boltzmann choice over expected returns;
+    cross-entropy on per-seed targets would learn how often each plan is a hindsight target instead.
+
+    Returns, on all of the data after the fit, the policy loss (cross_entropy, or logit_mse with
+    ``returns``), the value's mean squared error,
+    how often the greedy plan is one the target allows (arrivals) and, with ``returns``, the mean
+    regret of the greedy plan (the seed's best return minus the greedy plan's)."""
     import torch
 
     generator = torch.Generator().manual_seed(seed)
     x, target, value = (torch.as_tensor(a, dtype=torch.float32) for a in (observations, targets, values))
+    scaled = None if returns is None else torch.as_tensor(returns / RETURN_TEMPERATURE, dtype=torch.float32)
 
     def losses(rows):
         logits = policy.get_distribution(x[rows]).distribution.logits
-        cross_entropy = -(target[rows] * torch.log_softmax(logits, dim=1)).sum(1).mean()
+        if scaled is None:
+            policy_loss = -(target[rows] * torch.log_softmax(logits, dim=1)).sum(1).mean()
+        else:
+            wanted = scaled[rows] - scaled[rows].mean(1, keepdim=True)
+            policy_loss = ((logits - logits.mean(1, keepdim=True) - wanted) ** 2).mean()
         squared = torch.nn.functional.mse_loss(policy.predict_values(x[rows]).flatten(), value[rows])
-        return cross_entropy, squared, logits
+        return policy_loss, squared, logits
 
     optimiser = torch.optim.Adam(policy.parameters(), lr=learning_rate)
     policy.set_training_mode(True)
     for _ in range(epochs):
         for batch in torch.randperm(len(x), generator=generator).split(batch_size):
-            cross_entropy, squared, _ = losses(batch)
+            policy_loss, squared, _ = losses(batch)
             optimiser.zero_grad()
-            (cross_entropy + 0.5 * squared).backward()
+            (policy_loss + 0.5 * squared).backward()
             optimiser.step()
     policy.set_training_mode(False)
     with torch.no_grad():
-        cross_entropy, squared, logits = losses(torch.arange(len(x)))
-    allowed = float((target[torch.arange(len(x)), logits.argmax(1)] > 0).float().mean())
-    return {"epochs": epochs, "cross_entropy": float(cross_entropy), "value_mse": float(squared),
-            "greedy_plan_allowed": allowed}
+        policy_loss, squared, logits = losses(torch.arange(len(x)))
+    greedy = logits.argmax(1)
+    record = {"epochs": epochs, "cross_entropy" if scaled is None else "logit_mse": float(policy_loss),
+              "value_mse": float(squared),
+              "greedy_plan_allowed": float((target[torch.arange(len(x)), greedy] > 0).float().mean())}
+    if scaled is not None:
+        best = np.asarray(returns).max(axis=1)
+        record["greedy_regret"] = float(np.mean(best - np.asarray(returns)[np.arange(len(x)), greedy.numpy()]))
+    return record

@@ -102,6 +102,10 @@ class TrainConfig:
     plan_start_seeds: int = 0
     """plan: before PPO, fit the policy to every plan's outcome replayed on the pool's first this
     many seeds (the supervised start; the probe's was 2000); 0: PPO from scratch."""
+    plan_start_targets: str = "arrivals"
+    """What the supervised start fits (plans.start_targets): arrivals (any plan that arrived on the
+    seed, whatever the reward: ROAD and the baseline start alike) | returns (each plan's return
+    under the run's reward: the start weighs crash penalties as the reward does)."""
     kg_uri: str = ""
     """Rule backend's knowledge graph: '' embedded FalkorDB, bolt://..., or 'memory' (no server; for
     several training processes at once, since the embedded server's directory has one owner)."""
@@ -110,7 +114,7 @@ class TrainConfig:
         """ValueError naming the first field out of its range."""
         from msgs_json.vocabulary import CORES, JUDGE_BACKENDS, SCENARIOS
         from road_policy_node.attention import POLICY_NETS
-        from road_policy_node.plans import ACTIONS
+        from road_policy_node.plans import ACTIONS, START_TARGETS
         from road_policy_node.reward import REWARD_MODES
         from road_sim_node.session import check_fields, duration_check, ego_origin_check
 
@@ -143,6 +147,8 @@ class TrainConfig:
             (self.action in ACTIONS, "action", f"one of {ACTIONS}"),
             (1 <= self.max_hold <= 10, "max_hold", "in [1, 10]"),
             (self.plan_start_seeds == 0 or self.action == "plan", "plan_start_seeds", "0 unless action is plan"),
+            (self.plan_start_targets in START_TARGETS and (self.plan_start_targets == "arrivals" or self.plan_start_seeds > 0),
+             "plan_start_targets", f"one of {START_TARGETS} (returns only with plan_start_seeds > 0)"),
             (0 <= self.plan_start_seeds <= (self.seed_pool or 100_000), "plan_start_seeds",
              f">= 0 and at most the seed pool ({self.seed_pool})" if self.seed_pool else "in [0, 100000]"),
         ]
@@ -353,13 +359,16 @@ def start_from_plan_outcomes(model, outcomes, config: TrainConfig, out: Path) ->
     ``plan_start.json`` and the manifest."""
     from road_policy_node.plans import fit_plan_start, start_targets
 
-    targets, values = start_targets(outcomes)
-    record = {**outcomes.summary(), **fit_plan_start(model.policy, outcomes.observations, targets, values,
-                                                      seed=config.seed)}
+    targets, values = start_targets(outcomes, config.plan_start_targets)
+    returns = outcomes.returns if config.plan_start_targets == "returns" else None
+    record = {**outcomes.summary(), "targets": config.plan_start_targets,
+              **fit_plan_start(model.policy, outcomes.observations, targets, values, seed=config.seed, returns=returns)}
     atomic.write_json(out / "plan_start.json", record)
-    print(f"[road policy train] supervised start on {record['seeds']} replayed seeds: arrivals per hold "
-          f"{record['arrivals_per_hold']}, some plan arrives on {record['some_plan_arrives']}; greedy plan allowed "
-          f"by the target on {record['greedy_plan_allowed']:.1%}", file=sys.stderr)
+    fit = (f"greedy plan allowed by the target on {record['greedy_plan_allowed']:.1%}" if returns is None
+           else f"greedy plan's mean regret {record['greedy_regret']:.2f} (return units)")
+    print(f"[road policy train] supervised start ({config.plan_start_targets}) on {record['seeds']} replayed seeds: "
+          f"arrivals per hold {record['arrivals_per_hold']}, some plan arrives on {record['some_plan_arrives']}; {fit}",
+          file=sys.stderr)
     return record
 
 

@@ -66,6 +66,51 @@ def test_the_supervised_target_is_the_arriving_plans_or_the_least_bad_one():
     np.testing.assert_allclose(values, [134 / 3, 6, 6], rtol=1e-6)
 
 
+
+def _risky_crossing(reward: str, seeds_per_look: int = 100) -> PlanOutcomes:
+    """Two first observations, each shared by many seeds. Look A: going at once (plan 0) arrives on
+    three seeds in four, and on the fourth another vehicle runs into the ego (its fault, judged
+    secondary); holding one or two decisions arrives late, holding three (plan 3) a little sooner.
+    Look B: going at once always arrives. ROAD's reward does not charge the ego for the crash, the baseline's does."""
+    crash = 3.0 if reward == "road" else 3.0 - 20.0  # progress before it, and the penalty if any
+    observations, returns, outcomes = [], [], []
+    for look in (0.0, 1.0):
+        for seed in range(seeds_per_look):
+            struck = look == 0.0 and seed % 4 == 3
+            observations.append([look, 1.0 - look])
+            returns.append([crash if struck else 50.0, *([30.0, 30.0] if look == 0.0 else [44.0, 41.0]), 36.0])
+            outcomes.append(["crash" if struck else "arrival", "arrival", "arrival", "arrival"])
+    return PlanOutcomes(list(range(len(returns))), np.asarray(observations, np.float32),
+                        np.asarray(returns, np.float32), outcomes)
+
+
+def _fitted_plans(outcomes: PlanOutcomes, kind: str) -> list[int]:
+    """The greedy plan for look A and look B after the supervised start of ``kind``."""
+    import torch
+    from gymnasium import spaces
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    torch.manual_seed(0)
+    policy = ActorCriticPolicy(spaces.Box(-1.0, 2.0, (2,), np.float32), spaces.Discrete(4), lambda _: 1e-3)
+    targets, values = start_targets(outcomes, kind)
+    fit_plan_start(policy, outcomes.observations, targets, values, epochs=120, seed=0,
+                   returns=outcomes.returns if kind == "returns" else None)
+    with torch.no_grad():
+        logits = policy.get_distribution(torch.tensor([[0.0, 1.0], [1.0, 0.0]])).distribution.logits
+    return logits.argmax(1).tolist()
+
+
+def test_the_arrivals_start_is_blind_to_the_reward_and_the_returns_start_weighs_its_crash_penalty():
+    """Where some plan arrives the arrivals start targets the same plans under both rewards; the
+    returns start chooses by expected return: at look A going at once is worth 0.75 * 50 + 0.25 * 3 =
+    38.25 to ROAD and 33.25 to the baseline, holding three decisions 36 to both."""
+    road, baseline = _risky_crossing("road"), _risky_crossing("baseline")
+    np.testing.assert_array_equal(start_targets(road)[0], start_targets(baseline)[0])
+    assert _fitted_plans(road, "returns") == [0, 0]
+    assert _fitted_plans(baseline, "returns") == [3, 0]
+    with pytest.raises(ValueError, match="plan start targets"):
+        start_targets(road, "hindsight")
+
 def test_replayed_outcomes_round_trip_and_the_start_fits_them(tmp_path):
     outcomes = replay_plans(session_env(), range(5, 21), max_hold=3, gamma=0.99, progress=False)
     assert outcomes.observations.shape[0] == 16 and outcomes.returns.shape == (16, 4)

@@ -130,6 +130,8 @@ class ExperimentConfig:
     """plan: the longest hold (TrainConfig.max_hold)."""
     plan_start_seeds: int = 0
     """plan: the supervised start's replayed pool seeds (TrainConfig.plan_start_seeds)."""
+    plan_start_targets: str = "arrivals"
+    """plan: what the supervised start fits (TrainConfig.plan_start_targets)."""
     ego_origin: str = "south"
     """Intersection: the ego's arm in training and evaluation, or random per episode (an ablation:
     from the major road the ego has the right of way, so more of its crashes are another's fault)."""
@@ -181,6 +183,7 @@ def _train_command(config: ExperimentConfig, reward: str, seed: int, steps: int,
             # Only where it is not the default: a step run's command (and run) stays what it was.
             *(["--action", "plan", "--max-hold", str(config.max_hold), "--plan-start-seeds", str(config.plan_start_seeds)]
               if config.action == "plan" else []),
+            *(["--plan-start-targets", config.plan_start_targets] if config.plan_start_targets != "arrivals" else []),
             *(["--envs-per-sim", str(config.envs_per_sim)] if config.envs_per_sim != 1 else []),
             "--kg-uri", _kg_uri(config)]
 
@@ -384,7 +387,8 @@ def write_table(config: ExperimentConfig, out: Path, records: dict) -> Path:
                         f", ego from {config.ego_origin}" if config.ego_origin != "south" else "",
                         ", turn signals observed" if config.turn_signals else "",
                         (f", plan action (hold 0-{config.max_hold}, supervised start on {config.plan_start_seeds} "
-                         f"replayed seeds; steps count plans)" if config.action == "plan" else "")])
+                         f"replayed seeds{', fit to the returns' if config.plan_start_targets == 'returns' else ''}; "
+                         f"steps count plans)" if config.action == "plan" else "")])
     lines = [f"# {config.scenario}: ROAD vs baseline ({config.seeds} seed(s) per reward, {config.episodes} evaluation "
              f"episodes each, {seeds_used}{settings})",
              "", "Mean and 95% interval over seeds. CR/TO/SU/OR over episodes; PR/SH/SE over crashes, as judged by the "

@@ -21,6 +21,10 @@ ACTION_HELP = ("step: one of the map's actions at every decision (default); plan
 PLAN_START_HELP = ("--action plan: before PPO, replay every plan on the pool's first N seeds in this process and fit "
                    "the policy to the plans that arrive (where none does, to the best return under --reward) "
                    "(default 0: PPO from scratch; 2000 as the probe that beat always FASTER)")
+PLAN_START_TARGETS_HELP = ("what the supervised start fits: arrivals (default: the plans that arrived on each seed, "
+                           "whatever the reward, so ROAD and the baseline start alike) or returns (each plan's return "
+                           "under the run's reward, the logits regressed on them: the start weighs crash penalties as "
+                           "the reward does)")
 LAMBDA_HELP = ("lambda of ROAD's crash penalty lambda * P_baseline * liability ratio (default 1; the baseline reward "
                "ignores it): above 1 a crash the ego is to blame for costs ROAD more than the baseline's penalty")
 ARRIVAL_HELP = ("reward on reaching the destination, under both rewards (default 40, Table 3's): a crash forfeits it "
@@ -70,6 +74,8 @@ def _train_args(parser) -> None:
     parser.add_argument("--max-hold", type=int, default=defaults.max_hold,
                         help=f"--action plan: the longest hold, plans k = 0..MAX_HOLD (default {defaults.max_hold})")
     parser.add_argument("--plan-start-seeds", type=int, default=defaults.plan_start_seeds, help=PLAN_START_HELP)
+    parser.add_argument("--plan-start-targets", choices=["arrivals", "returns"], default=defaults.plan_start_targets,
+                        help=PLAN_START_TARGETS_HELP)
     parser.add_argument("--kg-uri", default=defaults.kg_uri,
                         help="rule backend's KG: '' embedded FalkorDB (default), bolt://..., or memory")
     parser.add_argument("--out", type=Path, required=True, help="run directory (re-use it to resume)")
@@ -286,6 +292,8 @@ def register(subparsers) -> None:
                             help=ACTION_HELP + "; --steps, --max-steps and --step-increment too")
     experiment.add_argument("--max-hold", type=int, default=paper.max_hold, help="--action plan: the longest hold")
     experiment.add_argument("--plan-start-seeds", type=int, default=paper.plan_start_seeds, help=PLAN_START_HELP)
+    experiment.add_argument("--plan-start-targets", choices=["arrivals", "returns"], default=paper.plan_start_targets,
+                            help=PLAN_START_TARGETS_HELP)
     experiment.add_argument("--eval-seed", type=int, default=paper.eval_seed, help="base seed of the evaluation episodes")
     experiment.add_argument("--validation-seed", type=int, default=paper.validation_seed,
                             help="base seed of the validation episodes that choose the shipped seed")

@@ -309,8 +309,8 @@ def fit_plan_start(policy, observations: np.ndarray, targets: np.ndarray, values
 
     Returns, on all of the data after the fit, the policy loss (cross_entropy, or logit_mse with
     ``returns``), the value's mean squared error,
-    how often the greedy plan is one the target allows (arrivals) and, with ``returns``, the mean
-    regret of the greedy plan (the seed's best return minus the greedy plan's)."""
+    and how often the greedy plan is one the target allows or, with ``returns``, the greedy plan's
+    mean regret (the seed's best return minus the greedy plan's)."""
     import torch
 
     generator = torch.Generator().manual_seed(seed)
@@ -340,9 +340,10 @@ def fit_plan_start(policy, observations: np.ndarray, targets: np.ndarray, values
         policy_loss, squared, logits = losses(torch.arange(len(x)))
     greedy = logits.argmax(1)
     record = {"epochs": epochs, "cross_entropy" if scaled is None else "logit_mse": float(policy_loss),
-              "value_mse": float(squared),
-              "greedy_plan_allowed": float((target[torch.arange(len(x)), greedy] > 0).float().mean())}
-    if scaled is not None:
+              "value_mse": float(squared)}
+    if scaled is None:  # (a Boltzmann target allows every plan)
+        record["greedy_plan_allowed"] = float((target[torch.arange(len(x)), greedy] > 0).float().mean())
+    else:
         best = np.asarray(returns).max(axis=1)
         record["greedy_regret"] = float(np.mean(best - np.asarray(returns)[np.arange(len(x)), greedy.numpy()]))
     return record

@@ -111,6 +111,27 @@ def test_the_arrivals_start_is_blind_to_the_reward_and_the_returns_start_weighs_
     with pytest.raises(ValueError, match="plan start targets"):
         start_targets(road, "hindsight")
 
+
+def test_a_run_with_the_returns_start_records_its_kind_and_regret(tmp_path):
+    from types import SimpleNamespace
+
+    import torch
+    from gymnasium import spaces
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    from road_policy_node.train import TrainConfig, start_from_plan_outcomes
+
+    torch.manual_seed(0)
+    model = SimpleNamespace(policy=ActorCriticPolicy(spaces.Box(-1.0, 2.0, (2,), np.float32), spaces.Discrete(4),
+                                                     lambda _: 1e-3))
+    config = TrainConfig(action="plan", plan_start_seeds=200, seed_pool=200, plan_start_targets="returns")
+    record = start_from_plan_outcomes(model, _risky_crossing("road"), config, tmp_path)
+    assert json.loads((tmp_path / "plan_start.json").read_text()) == record
+    assert record["targets"] == "returns" and "greedy_plan_allowed" not in record
+    # Look A's best plan in hindsight is 0 on three seeds in four and 3 on the fourth; the fitted
+    # choice (0) gives up 36 - 3 = 33 there: a mean regret of 33 / 8 over both looks.
+    assert record["greedy_regret"] == pytest.approx(33 / 8, abs=0.01)
+
 def test_replayed_outcomes_round_trip_and_the_start_fits_them(tmp_path):
     outcomes = replay_plans(session_env(), range(5, 21), max_hold=3, gamma=0.99, progress=False)
     assert outcomes.observations.shape[0] == 16 and outcomes.returns.shape == (16, 4)
@@ -182,6 +203,9 @@ def test_a_plan_policy_trains_through_the_graph_from_its_supervised_start(tmp_pa
 @pytest.mark.parametrize("change, field", [({"plan_start_seeds": 5}, "plan_start_seeds"),
                                            ({"action": "plan", "seed_pool": 10, "plan_start_seeds": 11}, "plan_start_seeds"),
                                            ({"action": "plan", "max_hold": 0}, "max_hold"),
+                                           ({"plan_start_targets": "returns"}, "plan_start_targets"),
+                                           ({"action": "plan", "seed_pool": 10, "plan_start_seeds": 5,
+                                             "plan_start_targets": "hindsight"}, "plan_start_targets"),
                                            ({"action": "option"}, "action")])
 def test_plan_settings_out_of_range_are_refused_naming_the_field(change, field):
     from road_policy_node.train import TrainConfig

@@ -63,8 +63,9 @@ class FrameObserver:
     routes as vehicles drive them), who had crashed before (the partner is the vehicle that crashes
     with the ego) and the ego's impact. The records (tracks, lanes, conflict-zone entries) are
     booked from the snapshots only when someone reads ``records``: at an impact, for a drawn frame,
-    for the behaviour figures. Most training steps read none, and the bookkeeping was a sixth of a
-    vector-core step. Booked late or at once, the records are the same.
+    for the behaviour figures. Most training steps read none: booking late took about a third off
+    the observer's cost, which had been about a third of a vector-core step (docs/benchmarks.md).
+    Booked late or at once, the records are the same.
     """
 
     env: object

@@ -139,7 +139,8 @@ class FrameObserver:
 
     @staticmethod
     def _state(vehicle) -> tuple:
-        return (float(vehicle.position[0]), float(vehicle.position[1]), float(vehicle.heading), float(vehicle.speed))
+        """(x, y, heading, speed) as Python floats (one call reads both coordinates)."""
+        return (*vehicle.position.tolist(), float(vehicle.heading), float(vehicle.speed))
 
     def on_frame(self) -> None:
         if not self.active:  # highway-env warms traffic up before the ego exists
@@ -155,7 +156,7 @@ class FrameObserver:
         snapshot = road.frame_states() if hasattr(road, "frame_states") else None
         if snapshot is None:
             seen = tuple(vehicles)
-            states = [(*vehicle.position.tolist(), float(vehicle.heading), float(vehicle.speed)) for vehicle in seen]
+            states = [self._state(vehicle) for vehicle in seen]
             lanes = [vehicle.lane_index for vehicle in seen]
         else:
             seen, states, lanes = snapshot

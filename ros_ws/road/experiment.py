@@ -21,7 +21,7 @@ import time
 from dataclasses import dataclass, fields
 from pathlib import Path
 
-from road_policy_node.reward import REWARD_MODES
+from road_policy_node.reward import REWARD_MODES, RewardConfig
 
 COLUMNS = ("CR", "TO", "SU", "OR", "PR", "SH", "SE")
 # Two-sided 95% Student t quantiles by degrees of freedom.
@@ -120,7 +120,7 @@ class ExperimentConfig:
     """Episode length [s] in training and evaluation; 0: the scenario's own (an ablation knob)."""
     responsibility_weight: float = 1.0
     """lambda of ROAD's crash penalty (TrainConfig.responsibility_weight; the paper's is 1)."""
-    arrival_reward: float = 40.0
+    arrival_reward: float = RewardConfig.arrival
     """Reward on arrival under both rewards (TrainConfig.arrival_reward; the paper's is 40)."""
     turn_signals: bool = False
     """Observe every vehicle's destination direction (TrainConfig.turn_signals)."""
@@ -178,7 +178,7 @@ def _train_command(config: ExperimentConfig, reward: str, seed: int, steps: int,
             # lambda only where it acts: a baseline run stays the same run whatever the experiment's lambda
             *(["--lambda", str(config.responsibility_weight)] if reward == "road" else []),
             # Only where it is not the paper's: the runs of earlier experiments keep their commands.
-            *(["--arrival-reward", str(config.arrival_reward)] if config.arrival_reward != 40.0 else []),
+            *(["--arrival-reward", str(config.arrival_reward)] if config.arrival_reward != RewardConfig.arrival else []),
             *(["--turn-signals"] if config.turn_signals else []), *(["--shared-extractor"] if config.share_extractor else []),
             # Only where it is not the default: a step run's command (and run) stays what it was.
             *(["--action", "plan", "--max-hold", str(config.max_hold), "--plan-start-seeds", str(config.plan_start_seeds)]
@@ -383,7 +383,7 @@ def write_table(config: ExperimentConfig, out: Path, records: dict) -> Path:
     seeds_used = (f"seeds outside the {config.seed_pool}-scenario training pool" if config.seed_pool
                   else "fresh simulator seeds in training and evaluation")
     settings = "".join([f", lambda {config.responsibility_weight:g}" if config.responsibility_weight != 1.0 else "",
-                        f", arrival reward {config.arrival_reward:g}" if config.arrival_reward != 40.0 else "",
+                        f", arrival reward {config.arrival_reward:g}" if config.arrival_reward != RewardConfig.arrival else "",
                         f", ego from {config.ego_origin}" if config.ego_origin != "south" else "",
                         ", turn signals observed" if config.turn_signals else "",
                         (f", plan action (hold 0-{config.max_hold}, supervised start on {config.plan_start_seeds} "
